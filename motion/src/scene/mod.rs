@@ -25,7 +25,9 @@ mod edge;
 mod error;
 mod geometry;
 mod mesh;
+mod multi;
 mod plan;
+mod pose;
 mod query;
 mod robot;
 
@@ -41,6 +43,9 @@ use parry3d_f64::shape::SharedShape;
 pub use error::SceneError;
 pub use geometry::Geometry;
 pub use plan::plan_joint_motion;
+pub use pose::{
+    CollidingGoal, PoseGoalOptions, PoseGoals, PoseOutcome, PosePlan, plan_pose_motion, pose_goals,
+};
 pub use query::Proximity;
 
 use crate::planner::JointBounds;

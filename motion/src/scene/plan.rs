@@ -22,8 +22,22 @@ pub fn plan_joint_motion(
 ) -> Result<Solution, SceneError> {
     let r = scene.robot_index(robot)?;
     let dof = scene.robots[r].dof();
-    check_joint_vector(robot, "start", start, dof)?;
     check_joint_vector(robot, "goal", goal, dof)?;
+    plan_goal(scene, r, start, Goal::State(goal.to_vec()), config)
+}
+
+/// Plans robot index `r` from `start` to `goal` in the scene (goal states checked by the
+/// planner), as [`plan_joint_motion`] does.
+pub(crate) fn plan_goal(
+    scene: &Arc<Scene>,
+    r: usize,
+    start: &[f64],
+    goal: Goal,
+    config: &PlannerConfig,
+) -> Result<Solution, SceneError> {
+    let robot = scene.robots[r].id.as_str();
+    let dof = scene.robots[r].dof();
+    check_joint_vector(robot, "start", start, dof)?;
     let bounds = scene.joint_bounds(robot)?;
     let mut planner = Planner::new(&bounds, config)?;
     let resolution = scene.edge_resolution;
@@ -32,6 +46,6 @@ pub fn plan_joint_motion(
     let s = Arc::clone(scene);
     planner.set_motion_validator(move |a, b| s.check_motion_index(r, a, b, resolution));
     planner.set_start(start)?;
-    planner.set_goal(Goal::State(goal.to_vec()))?;
+    planner.set_goal(goal)?;
     Ok(planner.solve()?)
 }

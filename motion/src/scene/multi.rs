@@ -1,0 +1,487 @@
+//! Several robots posed together: joint validity and whole-edge checks over the composite
+//! configuration of a group of robots, and single-robot checks with some robots left out.
+//!
+//! [`Scene::is_valid`] poses one robot and sees every other robot at its current
+//! configuration. The centralised multi-arm planner needs the opposite: several robots posed
+//! at once, at configurations that are not their current ones, checked against each other and
+//! against everything else ([`Scene::is_valid_together`], [`Scene::check_motion_together`]).
+//! The prioritised planner asks "would the mover be free if arm k were not there"
+//! ([`Scene::is_valid_ignoring`]). Both go through one collision pass here, which follows the
+//! rules of [`Scene::is_valid`] exactly (joint limits, self-collision without margin, held
+//! objects, the allowed-collision matrix, the safety margin against everything else); a unit
+//! test checks it against [`Scene::is_valid`] on random states.
+use nalgebra::Isometry3;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::shape::Shape;
+
+use super::error::{SceneError, check_joint_vector};
+use super::query::pair_collides;
+use super::robot::Posed;
+use super::{Key, Scene, check_resolution};
+use crate::MotionCheck;
+use crate::planner::JointBounds;
+
+/// One posed body of a moving robot (a link shape or a held object).
+struct Posee<'a> {
+    key: Key,
+    shape: &'a dyn Shape,
+    iso: Isometry3<f64>,
+    aabb: Aabb,
+}
+
+impl Posee<'_> {
+    fn hits(&self, scene: &Scene, other: &Posee<'_>, margin: f64) -> bool {
+        self.aabb.loosened(margin).intersects(&other.aabb)
+            && !scene.allowed(self.key, other.key)
+            && pair_collides(
+                (self.shape, &self.iso, &self.aabb),
+                (other.shape, &other.iso, &other.aabb),
+                margin,
+            )
+    }
+}
+
+impl Scene {
+    /// Whether the robots `robots[i]` at `qs[i]` are valid together: each within its joint
+    /// limits and free of self-collision, of obstacles, objects and the robots not in the group
+    /// (at their current configurations), and of each other — the rules of
+    /// [`Scene::is_valid`], with every robot of the group posed at once. A robot may appear
+    /// only once.
+    pub fn is_valid_together(&self, robots: &[&str], qs: &[&[f64]]) -> Result<bool, SceneError> {
+        let idx = self.group_indices(robots)?;
+        if qs.len() != robots.len() {
+            return Err(SceneError::InvalidArgument(format!(
+                "{} robots but {} joint vectors",
+                robots.len(),
+                qs.len()
+            )));
+        }
+        for ((r, q), id) in idx.iter().zip(qs).zip(robots) {
+            check_joint_vector(id, "q", q, self.robots[*r].dof())?;
+        }
+        let moving: Vec<(usize, &[f64])> = idx.iter().copied().zip(qs.iter().copied()).collect();
+        Ok(self.group_valid(&moving, &[]))
+    }
+
+    /// Whether robot `robot` at `q` would be valid if the robots `ignored` were not in the
+    /// scene (they and the objects they hold are left out; everything else as in
+    /// [`Scene::is_valid`]).
+    pub fn is_valid_ignoring(
+        &self,
+        robot: &str,
+        q: &[f64],
+        ignored: &[&str],
+    ) -> Result<bool, SceneError> {
+        let r = self.robot_index(robot)?;
+        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
+        let ignored = ignored
+            .iter()
+            .map(|id| self.robot_index(id))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(self.group_valid(&[(r, q)], &ignored))
+    }
+
+    /// Checks the straight edge `a -> b` in the composite space of `robots` (their joint
+    /// vectors concatenated in this order), all of them moving at once: cut into steps so that
+    /// no joint moves more than `resolution_rad` per step, each state checked with
+    /// [`Scene::is_valid_together`] (`a` itself taken as valid; end state first, then by
+    /// bisection, as [`Scene::check_motion`]).
+    pub fn check_motion_together(
+        &self,
+        robots: &[&str],
+        a: &[f64],
+        b: &[f64],
+        resolution_rad: f64,
+    ) -> Result<MotionCheck, SceneError> {
+        let idx = self.group_indices(robots)?;
+        let dim: usize = idx.iter().map(|&r| self.robots[r].dof()).sum();
+        check_joint_vector(&robots.join("+"), "a", a, dim)?;
+        check_joint_vector(&robots.join("+"), "b", b, dim)?;
+        check_resolution(resolution_rad)?;
+        Ok(check_edge(a, b, resolution_rad, |q| {
+            self.group_valid_flat(&idx, q)
+        }))
+    }
+
+    /// The composite joint bounds of `robots`: their [`Scene::joint_bounds`] concatenated.
+    pub fn joint_bounds_together(&self, robots: &[&str]) -> Result<JointBounds, SceneError> {
+        let idx = self.group_indices(robots)?;
+        let (mut lo, mut hi) = (Vec::new(), Vec::new());
+        for r in idx {
+            for &(l, h) in &self.robots[r].bounds {
+                lo.push(l);
+                hi.push(h);
+            }
+        }
+        Ok(JointBounds::new(lo, hi)?)
+    }
+
+    /// Indices of distinct robots.
+    pub(crate) fn group_indices(&self, robots: &[&str]) -> Result<Vec<usize>, SceneError> {
+        if robots.is_empty() {
+            return Err(SceneError::InvalidArgument(
+                "an empty group of robots".into(),
+            ));
+        }
+        let idx = robots
+            .iter()
+            .map(|id| self.robot_index(id))
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, r) in idx.iter().enumerate() {
+            if idx[..i].contains(r) {
+                return Err(SceneError::InvalidArgument(format!(
+                    "robot '{}' appears twice in the group",
+                    robots[i]
+                )));
+            }
+        }
+        Ok(idx)
+    }
+
+    /// The robot's number of joints.
+    pub(crate) fn dof_index(&self, r: usize) -> usize {
+        self.robots[r].dof()
+    }
+
+    /// The robot's base pose.
+    pub(crate) fn base_pose_index(&self, r: usize) -> Isometry3<f64> {
+        self.robots[r].base_pose
+    }
+
+    /// The robot's id.
+    pub(crate) fn robot_id(&self, r: usize) -> &str {
+        &self.robots[r].id
+    }
+
+    /// [`Scene::group_valid`] with the group's joint vectors concatenated in `q`.
+    pub(crate) fn group_valid_flat(&self, robots: &[usize], q: &[f64]) -> bool {
+        let mut moving = Vec::with_capacity(robots.len());
+        let mut at = 0;
+        for &r in robots {
+            let n = self.robots[r].dof();
+            moving.push((r, &q[at..at + n]));
+            at += n;
+        }
+        self.group_valid(&moving, &[])
+    }
+
+    /// The collision pass: robots `moving` posed at their joint vectors (lengths checked by the
+    /// caller), the robots in `ignored` left out, every other robot at its current
+    /// configuration.
+    pub(crate) fn group_valid(&self, moving: &[(usize, &[f64])], ignored: &[usize]) -> bool {
+        if moving
+            .iter()
+            .any(|&(r, q)| !self.robots[r].within_limits(q))
+        {
+            return false;
+        }
+        let margin = self.margin;
+        let mut bodies: Vec<Vec<Posee<'_>>> = Vec::with_capacity(moving.len());
+        let mut boxes: Vec<Aabb> = Vec::with_capacity(moving.len());
+        let mut posed = Posed::default();
+        for &(r, q) in moving {
+            let rb = &self.robots[r];
+            rb.pose(q, &mut posed);
+            let mut v: Vec<Posee<'_>> = rb
+                .shapes
+                .iter()
+                .zip(&posed.shapes)
+                .map(|(s, (iso, aabb))| Posee {
+                    key: Key::Link(r as u32, s.link as u32),
+                    shape: s.shape.as_ref(),
+                    iso: *iso,
+                    aabb: *aabb,
+                })
+                .collect();
+            for (o, obj) in self.objects.iter().enumerate() {
+                if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
+                    let iso = rb.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
+                    v.push(Posee {
+                        key: Key::Object(o as u32),
+                        shape: obj.shape.as_ref(),
+                        iso,
+                        aabb: obj.shape.compute_aabb(&iso),
+                    });
+                }
+            }
+            // Self-collision: the precomputed pairs (already filtered by the matrix), link
+            // boxes first; then held objects against the robot and each other.
+            for pair in &rb.self_pairs {
+                if !posed.links[pair.a as usize].intersects(&posed.links[pair.b as usize]) {
+                    continue;
+                }
+                for &(i, j) in &pair.shapes {
+                    let (a, b) = (&v[i as usize], &v[j as usize]);
+                    if pair_collides((a.shape, &a.iso, &a.aabb), (b.shape, &b.iso, &b.aabb), 0.0) {
+                        return false;
+                    }
+                }
+            }
+            for i in rb.shapes.len()..v.len() {
+                for j in 0..i {
+                    if v[i].hits(self, &v[j], 0.0) {
+                        return false;
+                    }
+                }
+            }
+            let mut all = Aabb::new_invalid();
+            for b in &v {
+                all.merge(&b.aabb);
+            }
+            boxes.push(all);
+            bodies.push(v);
+        }
+
+        // Everything that stands still: free objects, robots outside the group and what they
+        // hold; static obstacles through the BVH.
+        let in_group = |r: usize| moving.iter().any(|m| m.0 == r) || ignored.contains(&r);
+        let mut around: Vec<Posee<'_>> = Vec::new();
+        for (o, obj) in self.objects.iter().enumerate() {
+            if obj.attached.as_ref().is_some_and(|a| in_group(a.robot)) {
+                continue;
+            }
+            around.push(Posee {
+                key: Key::Object(o as u32),
+                shape: obj.shape.as_ref(),
+                iso: obj.world.0,
+                aabb: obj.world.1,
+            });
+        }
+        for (k, other) in self.robots.iter().enumerate() {
+            if in_group(k) {
+                continue;
+            }
+            around.extend(
+                other
+                    .shapes
+                    .iter()
+                    .zip(&other.posed.shapes)
+                    .map(|(s, (iso, aabb))| Posee {
+                        key: Key::Link(k as u32, s.link as u32),
+                        shape: s.shape.as_ref(),
+                        iso: *iso,
+                        aabb: *aabb,
+                    }),
+            );
+        }
+        for v in &bodies {
+            for a in v {
+                if around.iter().any(|b| a.hits(self, b, margin)) {
+                    return false;
+                }
+                let region = a.aabb.loosened(margin);
+                for o in self.bvh.intersect_aabb(&region) {
+                    let ob = &self.obstacles[o as usize];
+                    let b = Posee {
+                        key: Key::Obstacle(o),
+                        shape: ob.shape.as_ref(),
+                        iso: ob.pose,
+                        aabb: ob.aabb,
+                    };
+                    if a.hits(self, &b, margin) {
+                        return false;
+                    }
+                }
+            }
+        }
+        // The group's robots against each other.
+        for i in 0..bodies.len() {
+            for j in i + 1..bodies.len() {
+                if !boxes[i].loosened(margin).intersects(&boxes[j]) {
+                    continue;
+                }
+                for a in &bodies[i] {
+                    if !a.aabb.loosened(margin).intersects(&boxes[j]) {
+                        continue;
+                    }
+                    if bodies[j].iter().any(|b| a.hits(self, b, margin)) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Checks the straight edge `a -> b` with `valid` at steps of at most `resolution` per
+/// coordinate, `a` taken as valid, the end state first and then by bisection (the order of
+/// [`Scene::check_motion`]); on rejection `last_valid` is the fraction of the last valid step
+/// before the first invalid one.
+pub(crate) fn check_edge(
+    a: &[f64],
+    b: &[f64],
+    resolution: f64,
+    mut valid: impl FnMut(&[f64]) -> bool,
+) -> MotionCheck {
+    let span = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (y - x).abs())
+        .fold(0.0_f64, f64::max);
+    let steps = ((span / resolution).ceil() as usize).clamp(1, 1 << 24);
+    let mut q = vec![0.0; a.len()];
+    let mut valid_at = |i: usize| {
+        if i == steps {
+            q.copy_from_slice(b);
+        } else {
+            let t = i as f64 / steps as f64;
+            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
+                *v = x + t * (y - x);
+            }
+        }
+        valid(&q)
+    };
+    let mut order = Vec::with_capacity(steps);
+    order.push(steps);
+    let mut queue = std::collections::VecDeque::from([(1usize, steps)]);
+    while let Some((lo, hi)) = queue.pop_front() {
+        if hi <= lo {
+            continue;
+        }
+        let mid = lo + (hi - lo) / 2;
+        if (1..steps).contains(&mid) {
+            order.push(mid);
+        }
+        queue.push_back((lo, mid));
+        queue.push_back((mid + 1, hi));
+    }
+    for &i in &order {
+        if !valid_at(i) {
+            let first = (1..=i).find(|&k| !valid_at(k)).unwrap_or(i);
+            return MotionCheck::Invalid {
+                last_valid: (first - 1) as f64 / steps as f64,
+            };
+        }
+    }
+    MotionCheck::Valid
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Geometry;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+
+    fn two_pandas() -> Scene {
+        let mut s = Scene::new();
+        s.add_robot(
+            "a",
+            PANDA,
+            "panda_link0",
+            "panda_hand_tcp",
+            Isometry3::translation(-0.5, 0.0, 0.0),
+        )
+        .unwrap();
+        let facing = Isometry3::new(
+            nalgebra::Vector3::new(0.5, 0.0, 0.0),
+            nalgebra::Vector3::z() * std::f64::consts::PI,
+        );
+        s.add_robot("b", PANDA, "panda_link0", "panda_hand_tcp", facing)
+            .unwrap();
+        s.add_obstacle(
+            "table",
+            Geometry::cuboid(0.6, 1.0, 0.05),
+            Isometry3::translation(0.0, 0.0, -0.025),
+        )
+        .unwrap();
+        s.set_safety_margin(0.01).unwrap();
+        s
+    }
+
+    fn random_q(s: &Scene, r: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        s.robots[r]
+            .bounds
+            .iter()
+            .map(|&(l, h)| rng.random_range(l..=h))
+            .collect()
+    }
+
+    #[test]
+    fn group_pass_of_one_robot_agrees_with_is_valid() {
+        let mut s = two_pandas();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut valid, mut invalid) = (0, 0);
+        for i in 0..600 {
+            if i % 50 == 0 {
+                let qb = random_q(&s, 1, &mut rng);
+                s.set_configuration("b", &qb).unwrap();
+            }
+            let q = random_q(&s, 0, &mut rng);
+            let expected = s.is_valid("a", &q).unwrap();
+            assert_eq!(s.group_valid(&[(0, &q)], &[]), expected, "q = {q:?}");
+            if expected { valid += 1 } else { invalid += 1 }
+        }
+        // Both answers occur often enough for the comparison to mean something.
+        assert!(
+            valid > 50 && invalid > 50,
+            "{valid} valid, {invalid} invalid"
+        );
+    }
+
+    #[test]
+    fn two_robots_together_equal_each_one_against_the_other_set_there() {
+        let mut s = two_pandas();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let (mut yes, mut no) = (0, 0);
+        for _ in 0..400 {
+            let qa = random_q(&s, 0, &mut rng);
+            let qb = random_q(&s, 1, &mut rng);
+            let together = s.is_valid_together(&["a", "b"], &[&qa, &qb]).unwrap();
+            s.set_configuration("b", &qb).unwrap();
+            s.set_configuration("a", &qa).unwrap();
+            let each = s.is_valid("a", &qa).unwrap() && s.is_valid("b", &qb).unwrap();
+            assert_eq!(together, each, "qa = {qa:?}, qb = {qb:?}");
+            if together { yes += 1 } else { no += 1 }
+        }
+        assert!(yes > 30 && no > 30, "{yes} valid, {no} invalid");
+    }
+
+    #[test]
+    fn ignoring_the_other_robot_frees_a_state_that_only_it_blocks() {
+        let mut s = two_pandas();
+        // Arm b reaching towards a's side; find a state of a that collides with b only.
+        let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let reach = [0.0, 0.9, 0.0, -0.9, 0.0, 1.8, 0.785];
+        s.set_configuration("b", &reach).unwrap();
+        s.set_configuration("a", &ready).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let blocked = (0..5000)
+            .map(|_| random_q(&s, 0, &mut rng))
+            .find(|q| !s.is_valid("a", q).unwrap() && s.is_valid_ignoring("a", q, &["b"]).unwrap())
+            .expect("a state of a blocked by b alone");
+        let pairs = s.colliding_pairs("a", &blocked).unwrap();
+        assert!(
+            pairs
+                .iter()
+                .all(|(_, o)| matches!(o, crate::scene::Body::Link { robot, .. } if robot == "b")),
+            "{pairs:?}"
+        );
+    }
+
+    #[test]
+    fn composite_edge_check_finds_the_crossing() {
+        let s = two_pandas();
+        let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let reach = [0.0, 1.0, 0.0, -0.8, 0.0, 1.8, 0.785];
+        let a: Vec<f64> = ready.iter().chain(&ready).copied().collect();
+        let b: Vec<f64> = reach.iter().chain(&reach).copied().collect();
+        assert!(s.is_valid_together(&["a", "b"], &[&ready, &ready]).unwrap());
+        // Each arm alone may stretch to the table centre, both at once collide.
+        assert!(s.is_valid_ignoring("a", &reach, &["b"]).unwrap());
+        assert!(s.is_valid_ignoring("b", &reach, &["a"]).unwrap());
+        assert!(!s.is_valid_together(&["a", "b"], &[&reach, &reach]).unwrap());
+        assert!(matches!(
+            s.check_motion_together(&["a", "b"], &a, &b, 0.02).unwrap(),
+            MotionCheck::Invalid { .. }
+        ));
+        assert_eq!(
+            s.check_motion_together(&["a", "b"], &a, &a, 0.02).unwrap(),
+            MotionCheck::Valid
+        );
+        assert!(s.is_valid_together(&["a", "a"], &[&ready, &ready]).is_err());
+    }
+}
