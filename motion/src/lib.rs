@@ -7,6 +7,10 @@
 //! - [`PlanOutcome`]: OMPL's exact status; an approximate solution is never a success.
 //! - [`scene`]: the planning scene on parry3d-f64 (robots from URDF, obstacles, held objects,
 //!   allowed-collision matrix) and [`scene::plan_joint_motion`], single-arm queries through it.
+//! - [`scene::plan_pose_motion`]: a tool-pose goal through IK, several collision-free IK
+//!   solutions tried as goals at once.
+//! - [`multi`]: several arms — prioritised planning with retreats of arms in the way, a
+//!   centralised planner over the composite space as the baseline, and their comparison.
 //! - [`planner_names`], [`describe_planner`]: what OMPL offers, read from OMPL at run time.
 //!
 //! The same seed gives the same path, bit for bit: every random number generator a problem's
@@ -21,6 +25,7 @@
 mod config;
 mod error;
 mod ffi;
+pub mod multi;
 mod outcome;
 mod planner;
 mod registry;

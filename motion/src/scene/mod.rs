@@ -48,6 +48,10 @@ pub use pose::{
 };
 pub use query::Proximity;
 
+pub(crate) use multi::check_edge;
+pub(crate) use plan::plan_goal;
+pub(crate) use pose::ik_goals;
+
 use crate::planner::JointBounds;
 use error::check_joint_vector;
 use robot::Robot;
@@ -600,7 +604,7 @@ impl Scene {
     }
 }
 
-fn check_pose(what: &'static str, pose: &Isometry3<f64>) -> Result<(), SceneError> {
+pub(crate) fn check_pose(what: &'static str, pose: &Isometry3<f64>) -> Result<(), SceneError> {
     let values = pose
         .translation
         .vector

@@ -143,6 +143,21 @@ impl Scene {
         self.robots[r].dof()
     }
 
+    /// The robot's planner bounds (lower, upper) per joint.
+    pub(crate) fn bounds_index(&self, r: usize) -> &[(f64, f64)] {
+        &self.robots[r].bounds
+    }
+
+    /// The robot's current configuration.
+    pub(crate) fn configuration_index(&self, r: usize) -> &[f64] {
+        &self.robots[r].q
+    }
+
+    /// The number of robots.
+    pub(crate) fn robot_count(&self) -> usize {
+        self.robots.len()
+    }
+
     /// The robot's base pose.
     pub(crate) fn base_pose_index(&self, r: usize) -> Isometry3<f64> {
         self.robots[r].base_pose

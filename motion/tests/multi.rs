@@ -1,0 +1,266 @@
+//! Multi-arm planning: the prioritised planner moves an arm that is in the way, centralised and
+//! prioritised both solve a two-arm problem, every sequence re-checked at a fine resolution,
+//! the same seed gives the same result.
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::Arc;
+
+use motion::PlannerConfig;
+use motion::multi::{
+    Mode, MotionKind, Move, PrioritisedOptions, SequenceFailure, check_sequence, compare_modes,
+    panda_cell, plan_centralised, plan_prioritised,
+};
+use motion::scene::Scene;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+const PLANAR: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../assets/robots/planar_3link.urdf"
+);
+const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+
+/// Two planar 3-link arms (0.75 m reach) in one plane, bases 0.9 m apart facing each other:
+/// `a` at the origin pointing up (+y), `b` at x = 0.9 stretched towards `a` (its tip at x =
+/// 0.15).
+fn planar_pair() -> Scene {
+    let mut s = Scene::new();
+    s.add_robot("a", PLANAR, "base_link", "tool", Isometry3::identity())
+        .unwrap();
+    let b = Isometry3::new(Vector3::new(0.9, 0.0, 0.0), Vector3::z() * PI);
+    s.add_robot("b", PLANAR, "base_link", "tool", b).unwrap();
+    s.set_configuration("a", &[FRAC_PI_2, 0.0, 0.0]).unwrap();
+    s.set_configuration("b", &[0.0, 0.0, 0.0]).unwrap();
+    s
+}
+
+fn config(seed: u64) -> PlannerConfig {
+    let mut c = PlannerConfig::new("RRTConnect");
+    c.seed = seed;
+    c.time_limit = 1.0;
+    c
+}
+
+/// Replays the motions on a fresh copy of the scene at a quarter of its edge resolution.
+fn recheck(fresh: impl Fn() -> Scene, motions: &[motion::multi::PlannedMotion]) {
+    let mut s = fresh();
+    let fine = s.edge_resolution() / 4.0;
+    assert_eq!(check_sequence(&mut s, motions, fine).unwrap(), None);
+}
+
+#[test]
+fn an_idle_arm_on_the_movers_goal_retreats_first() {
+    // a's goal, stretched along +x, runs through b's links.
+    let goal = [0.0, 0.0, 0.0];
+    let mut scene = Arc::new(planar_pair());
+    assert!(!scene.is_valid("a", &goal).unwrap());
+    assert!(scene.is_valid_ignoring("a", &goal, &["b"]).unwrap());
+
+    // Without retreats the motion cannot be planned.
+    let no_retreats = PrioritisedOptions {
+        retreats: false,
+        ..PrioritisedOptions::default()
+    };
+    let out = plan_prioritised(
+        &mut scene,
+        &[Move::joints("a", goal)],
+        &no_retreats,
+        &config(1),
+    )
+    .unwrap();
+    assert!(
+        matches!(
+            out.failure,
+            Some(SequenceFailure::NoPath { request: 0, .. })
+        ),
+        "{out:?}"
+    );
+    assert!(out.motions.is_empty());
+
+    let out = plan_prioritised(
+        &mut scene,
+        &[Move::joints("a", goal)],
+        &PrioritisedOptions::default(),
+        &config(1),
+    )
+    .unwrap();
+    assert!(out.is_complete(), "{out:?}");
+    let kinds: Vec<(&str, MotionKind)> = out
+        .motions
+        .iter()
+        .map(|m| (m.robot.as_str(), m.kind))
+        .collect();
+    assert_eq!(
+        kinds,
+        [("b", MotionKind::Retreat), ("a", MotionKind::Motion)]
+    );
+    assert!(out.motions.iter().all(|m| m.request == 0));
+    // The scene follows the plan: a at its goal, b where it retreated to.
+    assert_eq!(scene.configuration("a").unwrap(), goal);
+    let retreat = &out.motions[0].path;
+    assert_eq!(
+        scene.configuration("b").unwrap(),
+        retreat.state(retreat.len() - 1)
+    );
+    recheck(planar_pair, &out.motions);
+}
+
+#[test]
+fn centralised_and_prioritised_both_solve_a_two_arm_swap() {
+    // a swings from +y to -y (past b's side), b from pointing at a to pointing +y.
+    let goals = [vec![-FRAC_PI_2, 0.0, 0.0], vec![-FRAC_PI_2, 0.0, 0.0]];
+    let mut scene = Arc::new(planar_pair());
+    let moves = [
+        Move::joints("a", goals[0].clone()),
+        Move::joints("b", goals[1].clone()),
+    ];
+    let out = plan_prioritised(
+        &mut scene,
+        &moves,
+        &PrioritisedOptions::default(),
+        &config(2),
+    )
+    .unwrap();
+    assert!(out.is_complete(), "{out:?}");
+    assert_eq!(scene.configuration("a").unwrap(), goals[0]);
+    assert_eq!(scene.configuration("b").unwrap(), goals[1]);
+    recheck(planar_pair, &out.motions);
+
+    let scene = Arc::new(planar_pair());
+    let plan = plan_centralised(&scene, &["a", "b"], &goals, &config(2)).unwrap();
+    let path = plan
+        .solution
+        .outcome
+        .exact_path()
+        .expect("a centralised path");
+    let fine = scene.edge_resolution() / 4.0;
+    for (a, b) in path.states().zip(path.states().skip(1)) {
+        assert_eq!(
+            scene
+                .check_motion_together(&["a", "b"], a, b, fine)
+                .unwrap(),
+            motion::MotionCheck::Valid
+        );
+    }
+    let split = plan.split().unwrap();
+    assert_eq!(split[0].state(split[0].len() - 1), goals[0].as_slice());
+    assert_eq!(split[1].state(0), [0.0, 0.0, 0.0]);
+    assert_eq!(split[1].state(split[1].len() - 1), goals[1].as_slice());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_sequence() {
+    let moves = [
+        Move::joints("a", [0.0, 0.0, 0.0]),
+        Move::joints("b", [0.3, -0.4, 0.2]),
+    ];
+    let run = |seed: u64| {
+        let mut scene = Arc::new(planar_pair());
+        let options = PrioritisedOptions {
+            seed,
+            ..PrioritisedOptions::default()
+        };
+        plan_prioritised(&mut scene, &moves, &options, &config(seed)).unwrap()
+    };
+    let first = run(5);
+    assert!(first.is_complete(), "{first:?}");
+    assert_eq!(first, run(5));
+    recheck(planar_pair, &first.motions);
+}
+
+#[test]
+fn bad_input_is_an_error_before_anything_moves() {
+    let mut scene = Arc::new(planar_pair());
+    let o = PrioritisedOptions::default();
+    let c = config(0);
+    assert!(plan_prioritised(&mut scene, &[Move::joints("c", [0.0; 3])], &o, &c).is_err());
+    assert!(plan_prioritised(&mut scene, &[Move::joints("a", [0.0; 2])], &o, &c).is_err());
+    let moves = [
+        Move::joints("a", [0.1, 0.0, 0.0]),
+        Move::joints("b", [f64::NAN, 0.0, 0.0]),
+    ];
+    assert!(plan_prioritised(&mut scene, &moves, &o, &c).is_err());
+    assert_eq!(scene.configuration("a").unwrap(), [FRAC_PI_2, 0.0, 0.0]);
+    // A shared scene cannot be planned in.
+    let other = Arc::clone(&scene);
+    assert!(plan_prioritised(&mut scene, &[Move::joints("a", [0.1, 0.0, 0.0])], &o, &c).is_err());
+    drop(other);
+    assert!(plan_centralised(&scene, &["a", "a"], &[vec![0.0; 3], vec![0.0; 3]], &c).is_err());
+}
+
+/// Arm 1 of the two-Panda cell reaching over the table centre.
+const REACH: [f64; 7] = [0.0, 0.3, 0.0, -2.0, 0.0, 2.3, 0.785];
+
+fn panda_pair() -> Scene {
+    let mut s = panda_cell(PANDA, 2).unwrap();
+    s.set_configuration("arm1", &REACH).unwrap();
+    s
+}
+
+#[test]
+fn a_panda_reaching_over_the_table_retreats_for_the_other_ones_tool_pose() {
+    let mut scene = Arc::new(panda_pair());
+    // arm0's tool pointing down where arm1's fingertips are, above the table.
+    let hand = scene
+        .link_pose("arm1", &REACH, "panda_hand_tcp")
+        .unwrap()
+        .translation
+        .vector;
+    assert!(hand.x < 0.1 && hand.z > 0.1, "{hand}");
+    assert!(
+        scene.is_valid("arm1", &REACH).unwrap(),
+        "{:?}",
+        scene.colliding_pairs("arm1", &REACH)
+    );
+    let target = Isometry3::from_parts(
+        Translation3::from(hand),
+        UnitQuaternion::from_euler_angles(PI, 0.0, 0.0),
+    );
+    let mut c = config(4);
+    c.time_limit = 5.0;
+    c.simplify = true;
+    let out = plan_prioritised(
+        &mut scene,
+        &[Move::pose("arm0", target)],
+        &PrioritisedOptions::default(),
+        &c,
+    )
+    .unwrap();
+    assert!(out.is_complete(), "{out:?}");
+    assert_eq!(out.retreats().count(), 1);
+    assert_eq!(out.motions[0].robot, "arm1");
+    assert_eq!(out.motions[0].kind, MotionKind::Retreat);
+    let last = out.motions.last().unwrap();
+    assert_eq!(
+        (last.robot.as_str(), last.kind),
+        ("arm0", MotionKind::Motion)
+    );
+    let end = last.path.state(last.path.len() - 1);
+    let tcp = scene.link_pose("arm0", end, "panda_hand_tcp").unwrap();
+    let err = tcp.inv_mul(&target);
+    assert!(err.translation.vector.norm() < 1e-4 && err.rotation.angle() < 1e-3);
+    recheck(panda_pair, &out.motions);
+}
+
+#[test]
+fn compare_modes_reports_both_modes_on_the_same_queries() {
+    let mut scene = Arc::new(planar_pair());
+    let before: Vec<Vec<f64>> = ["a", "b"]
+        .iter()
+        .map(|r| scene.configuration(r).unwrap().to_vec())
+        .collect();
+    let mut c = config(0);
+    c.time_limit = 0.5;
+    let reports = compare_modes(&mut scene, &["a", "b"], 3, 11, &c).unwrap();
+    assert_eq!(reports.len(), 2);
+    assert_eq!(reports[0].mode, Mode::Prioritised);
+    assert_eq!(reports[1].mode, Mode::Centralised);
+    for r in &reports {
+        assert_eq!((r.arms, r.queries), (2, 3));
+        assert!((0.0..=1.0).contains(&r.success_rate));
+        assert!(r.median_ms.is_finite() && r.median_ms >= 0.0);
+    }
+    // Three-DOF arms in an open plane: the centralised planner solves these.
+    assert!(reports[1].success_rate > 0.5, "{reports:?}");
+    for (r, q) in ["a", "b"].iter().zip(&before) {
+        assert_eq!(scene.configuration(r).unwrap(), q.as_slice());
+    }
+}
