@@ -9,11 +9,13 @@
 //! `{"error":"..."}` for a line that is not a valid joint vector; it then goes on with the next
 //! line. A bad URDF or unknown link is reported on stderr with exit status 2.
 
+mod common;
+
 use std::io::{self, BufRead, BufWriter, Write};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
+use common::{ChainArgs, full_message};
 use kinematics::Chain;
 use serde_json::json;
 
@@ -23,27 +25,8 @@ use serde_json::json;
     about = "Forward kinematics of a URDF chain, one JSON line per input line"
 )]
 struct Args {
-    /// URDF file of the robot.
-    #[arg(long)]
-    robot: PathBuf,
-    /// Base link of the chain (poses are expressed in its frame).
-    #[arg(long)]
-    base: String,
-    /// Tip link of the chain.
-    #[arg(long)]
-    tip: String,
-}
-
-/// An error with its whole `source()` chain, on one line.
-fn full_message(err: &dyn std::error::Error) -> String {
-    let mut text = err.to_string();
-    let mut source = err.source();
-    while let Some(s) = source {
-        text.push_str(": ");
-        text.push_str(&s.to_string());
-        source = s.source();
-    }
-    text
+    #[command(flatten)]
+    chain: ChainArgs,
 }
 
 fn line_result(chain: &Chain, line: &str) -> serde_json::Value {
@@ -66,12 +49,9 @@ fn line_result(chain: &Chain, line: &str) -> serde_json::Value {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let chain = match Chain::from_urdf_file(&args.robot, &args.base, &args.tip) {
+    let chain = match args.chain.load("fk") {
         Ok(chain) => chain,
-        Err(e) => {
-            eprintln!("fk: {}", full_message(&e));
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let stdin = io::stdin();
     let mut out = BufWriter::new(io::stdout().lock());

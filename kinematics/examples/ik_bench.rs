@@ -28,12 +28,14 @@
 //! the process got no CPU for milliseconds), and racing costs a little against the
 //! optimisation solver alone on two busy cores.
 
-use std::path::PathBuf;
+mod common;
+
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::{Parser, ValueEnum};
-use kinematics::{Chain, IkOptions, IkPick, IkSolverKind, IkStrategy, RobustIkOptions};
+use common::ChainArgs;
+use kinematics::{IkOptions, IkPick, IkSolverKind, IkStrategy, RobustIkOptions};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
@@ -58,15 +60,8 @@ enum Solver {
     about = "IK success rate and time on random reachable targets"
 )]
 struct Args {
-    /// URDF file of the robot.
-    #[arg(long)]
-    robot: PathBuf,
-    /// Base link of the chain.
-    #[arg(long)]
-    base: String,
-    /// Tip link of the chain.
-    #[arg(long)]
-    tip: String,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// Number of random targets.
     #[arg(long, default_value_t = 1000)]
     samples: usize,
@@ -111,12 +106,9 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let chain = match Chain::from_urdf_file(&args.robot, &args.base, &args.tip) {
+    let chain = match args.chain.load("ik_bench") {
         Ok(chain) => chain,
-        Err(e) => {
-            eprintln!("ik_bench: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
     let robust = RobustIkOptions {
@@ -172,7 +164,7 @@ fn main() -> ExitCode {
     let mean = times_ms.iter().sum::<f64>() / times_ms.len().max(1) as f64;
     times_ms.sort_by(f64::total_cmp);
     let line = json!({
-        "robot": args.robot.file_stem().map(|s| s.to_string_lossy().into_owned()),
+        "robot": args.chain.robot_name(),
         "solver": args.solver.to_possible_value().map(|v| v.get_name().to_owned()),
         "samples": args.samples,
         "success_rate": solved as f64 / args.samples.max(1) as f64,

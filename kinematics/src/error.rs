@@ -106,13 +106,22 @@ pub enum KinematicsError {
         /// Solver runs made.
         attempts: usize,
     },
-    /// A reachability-map file could not be written or read.
-    #[error("reachability map file {}: {message}", path.display())]
+    /// A reachability-map file could not be written or read, or its content is not a valid
+    /// map (see [`MapFileError`] for what was wrong).
+    #[error("reachability map file {}: {kind}", path.display())]
     MapFile {
         /// The file.
         path: PathBuf,
         /// What went wrong.
-        message: String,
+        kind: MapFileError,
+    },
+    /// An option value that cannot be used (e.g. a voxel size of 0).
+    #[error("invalid option {option}: {reason}")]
+    InvalidOptions {
+        /// The option's name (a field of the options struct).
+        option: &'static str,
+        /// Why it cannot be used.
+        reason: String,
     },
     /// A KDL solver reported a failure.
     #[error("KDL solver failed ({code}): {message}")]
@@ -132,6 +141,69 @@ pub enum KinematicsError {
         /// The shim's message (for exceptions, the exception's text).
         message: String,
     },
+}
+
+/// What was wrong with a reachability-map file ([`KinematicsError::MapFile`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MapFileError {
+    /// The file could not be created, written, opened or read.
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// The file does not start with the map format's magic bytes.
+    #[error(
+        "not a binary reachability map (starts with {found:02x?}, expected the magic bytes \"RELAYRCH\"{})",
+        if found.first() == Some(&b'{') { "; a JSON map? read it with ReachabilityMap::load_json" } else { "" }
+    )]
+    BadMagic {
+        /// The file's first bytes (at most 8).
+        found: Vec<u8>,
+    },
+    /// The file's format version is not one this build reads.
+    #[error("format version {found} is not supported (this build reads version {supported})")]
+    UnsupportedVersion {
+        /// The version in the file.
+        found: u32,
+        /// The version this build reads and writes.
+        supported: u32,
+    },
+    /// The file ends inside a field.
+    #[error("truncated: {what} needs {needed} bytes at offset {offset}, but the file has {len}")]
+    Truncated {
+        /// The field being read.
+        what: &'static str,
+        /// Its byte offset in the file.
+        offset: usize,
+        /// The bytes it needs.
+        needed: usize,
+        /// The file's length.
+        len: usize,
+    },
+    /// The header's payload length disagrees with the file's length, or bytes follow the
+    /// map's last record.
+    #[error("length mismatch: {0}")]
+    Length(String),
+    /// The stored CRC-32 of the payload is not the computed one.
+    #[error(
+        "checksum mismatch: stored {stored:08x}, computed {computed:08x} (the file is corrupt)"
+    )]
+    Checksum {
+        /// CRC-32 stored in the file.
+        stored: u32,
+        /// CRC-32 of the payload as read.
+        computed: u32,
+    },
+    /// A field whose value is impossible (NaN, out of range, inconsistent with another field).
+    #[error("invalid {what}: {reason}")]
+    Invalid {
+        /// The field (e.g. `voxel 812 manipulability`).
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A JSON map that serde_json could not read or write.
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
 }
 
 /// Status codes of KDL solvers (`KDL::SolverI` and the solver-specific codes).

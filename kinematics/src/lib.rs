@@ -10,9 +10,13 @@
 //!   TRAC-IK) the KDL restarts race an optimisation-based solver — bounded Levenberg-Marquardt
 //!   on the pose error with the joint limits as bounds, on a pure-Rust FK/Jacobian — and the
 //!   first solution or the one closest to the seed is returned ([`IkStrategy`], [`IkPick`]).
-//! - Measures: [`Chain::manipulability`], [`Chain::position_manipulability`], [`Chain::reach`].
-//! - Reachability maps: [`ReachabilityMap`] (voxels × tool orientations, rayon-parallel,
-//!   saved as JSON).
+//! - Measures: [`Chain::manipulability`], [`Chain::position_manipulability`], [`Chain::reach`]
+//!   (sampled estimate), [`Chain::reach_bound`] (proven bound, [`ReachBound`]).
+//! - Reachability maps: [`ReachabilityMap`] — voxels × tool orientations (approach directions
+//!   × roll angles), deterministic optimisation IK, rayon-parallel with a progress bar, pruned
+//!   by the proven reach bound, saved in a checksummed binary format or JSON, queried by point
+//!   ([`ReachabilityMap::reachable`], [`ReachabilityMap::score`]); options in
+//!   [`ReachabilityOptions`], file errors in [`MapFileError`].
 //! - [`Kinematics`]: the trait other crates code against (implemented by [`Chain`]).
 //! - Errors: [`KinematicsError`], KDL solver status [`SolverCode`].
 //!
@@ -57,9 +61,9 @@ mod reach_map;
 mod robust;
 
 pub use chain::{Chain, ChainSegment, JointLimit, JointType};
-pub use error::{KinematicsError, SolverCode};
+pub use error::{KinematicsError, MapFileError, SolverCode};
 pub use ik::{IkOptions, IkSolverKind};
-pub use measures::Reach;
+pub use measures::{Reach, ReachBound};
 pub use model::Kinematics;
 pub use reach_map::{ReachabilityMap, ReachabilityOptions, Voxel, Witness};
 pub use robust::{IkPick, IkStrategy, RobustIkOptions};

@@ -1,10 +1,10 @@
 //! Kinematic measures of a chain: Yoshikawa's manipulability and the reach radius.
 
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::chain::Chain;
+use crate::chain::{Chain, JointType};
 use crate::error::KinematicsError;
 
 /// The farthest the tip gets from the base origin, and a joint vector that gets there.
@@ -14,6 +14,17 @@ pub struct Reach {
     pub radius: f64,
     /// Joint values (within the limits) at which the tip is `radius` away.
     pub q: Vec<f64>,
+}
+
+/// A proven bound on where the tip can be: for every joint vector within the limits, the tip
+/// origin lies in the ball of `radius` around `centre` ([`Chain::reach_bound`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachBound {
+    /// The first movable joint's origin in the base frame (the "shoulder"; the tip itself for
+    /// a chain without movable joints).
+    pub centre: Point3<f64>,
+    /// Upper bound of the tip's distance from `centre`, in metres.
+    pub radius: f64,
 }
 
 /// Yoshikawa's measure of a Jacobian: `sqrt(det(J Jᵀ))` when J has at least as many columns as
@@ -82,6 +93,48 @@ impl Chain {
             }
         }
         Ok(best)
+    }
+
+    /// A proven upper bound on the tip's reach: a ball around the first movable joint's origin
+    /// (fixed in the base frame) that contains the tip origin at every joint vector within the
+    /// limits. Unlike [`Chain::reach`], which samples and is a lower bound, this is exact
+    /// arithmetic on the chain's structure: writing the tip as `c + M₁ (O₂ M₂ (O₃ M₃ ( ... )))`
+    /// with the fixed segment origins `Oᵢ` (rotation `Rᵢ`, translation `tᵢ`) and the joint
+    /// motions `Mᵢ` (a rotation about an axis through the local origin, or a translation along
+    /// a unit axis), the triangle inequality gives `|tip − c| ≤ Σ |tᵢ| + Σ max(|lowerⱼ|,
+    /// |upperⱼ|)` over the segments after the first joint and the prismatic joints. Revolute
+    /// and continuous joints add nothing, since rotations about the local origin keep norms.
+    ///
+    /// A prismatic joint without finite limits: [`KinematicsError::InvalidModel`].
+    pub fn reach_bound(&self) -> Result<ReachBound, KinematicsError> {
+        let mut before = Isometry3::identity();
+        let mut centre = None;
+        let mut radius = 0.0f64;
+        for s in self.segments() {
+            match centre {
+                None => {
+                    before *= s.origin;
+                    if s.joint_type.is_movable() {
+                        centre = Some(Point3::from(before.translation.vector));
+                    }
+                }
+                Some(_) => radius += s.origin.translation.vector.norm(),
+            }
+            if centre.is_some() && s.joint_type == JointType::Prismatic {
+                let travel = s.limit.lower.abs().max(s.limit.upper.abs());
+                if !travel.is_finite() {
+                    return Err(KinematicsError::InvalidModel(format!(
+                        "prismatic joint '{}' has no finite limits, so the reach is unbounded",
+                        s.joint
+                    )));
+                }
+                radius += travel;
+            }
+        }
+        Ok(ReachBound {
+            centre: centre.unwrap_or_else(|| Point3::from(before.translation.vector)),
+            radius,
+        })
     }
 
     fn tip_distance(&self, q: &[f64]) -> Result<f64, KinematicsError> {
