@@ -11,7 +11,11 @@
 //!   solutions tried as goals at once.
 //! - [`multi`]: several arms — prioritised planning with retreats of arms in the way, a
 //!   centralised planner over the composite space as the baseline, and their comparison.
-//! - [`planner_names`], [`describe_planner`]: what OMPL offers, read from OMPL at run time.
+//! - `AStarGrid` ([`astar`]): a deterministic, resolution-complete A* over a joint lattice,
+//!   chosen by the same configuration (`name = "AStarGrid"`, params `step`, `connectivity`, ...)
+//!   through the same [`Planner`].
+//! - [`planner_names`], [`describe_planner`]: what OMPL offers, read from OMPL at run time, and
+//!   `AStarGrid`.
 //!
 //! The same seed gives the same path, bit for bit: every random number generator a problem's
 //! planner, samplers, projections and simplifier use is seeded from [`PlannerConfig::seed`].
@@ -22,6 +26,7 @@
 //! `AnytimePathShortening` plan in parallel; `PRM`, `PRMstar`, `SPARS` and `SPARStwo` grow their
 //! roadmap while a second thread searches it.
 
+pub mod astar;
 mod config;
 mod error;
 mod ffi;

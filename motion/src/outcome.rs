@@ -66,7 +66,8 @@ impl Path {
     }
 }
 
-/// The outcome of one solve (OMPL's `PlannerStatus`, mapped one to one).
+/// The outcome of one solve (OMPL's `PlannerStatus`, mapped one to one, plus [`PlanOutcome::Infeasible`]
+/// for planners that can prove there is no path).
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlanOutcome {
     /// A path that reaches the goal.
@@ -80,6 +81,10 @@ pub enum PlanOutcome {
     },
     /// No solution within the time (or iteration) budget.
     Timeout,
+    /// The planner proved that its search space holds no path: for `AStarGrid`, no path on
+    /// the lattice at its `step` (the continuous space may still hold one through a gap
+    /// narrower than the lattice resolves). OMPL 1.5.2's planners never report this.
+    Infeasible,
     /// The start state is invalid (in collision or out of bounds).
     InvalidStart,
     /// The goal is invalid.
@@ -108,12 +113,13 @@ impl PlanOutcome {
         }
     }
 
-    /// A short name: `exact`, `approximate`, `timeout`, `invalid_start`, ...
+    /// A short name: `exact`, `approximate`, `timeout`, `infeasible`, `invalid_start`, ...
     pub fn name(&self) -> &'static str {
         match self {
             PlanOutcome::Exact(_) => "exact",
             PlanOutcome::Approximate { .. } => "approximate",
             PlanOutcome::Timeout => "timeout",
+            PlanOutcome::Infeasible => "infeasible",
             PlanOutcome::InvalidStart => "invalid_start",
             PlanOutcome::InvalidGoal => "invalid_goal",
             PlanOutcome::UnrecognizedGoal => "unrecognized_goal",
@@ -139,6 +145,8 @@ pub struct SolveStats {
     pub motion_checks: u64,
     /// States of the raw solution path, before simplification.
     pub raw_states: usize,
+    /// Lattice nodes expanded (`AStarGrid`; 0 for OMPL's planners, which do not report it).
+    pub expansions: u64,
 }
 
 /// A solve's outcome and statistics.

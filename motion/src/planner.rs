@@ -1,6 +1,8 @@
-//! The safe planner: OMPL geometric planning in a `RealVectorStateSpace`, configured by name.
+//! The safe planner: OMPL geometric planning in a `RealVectorStateSpace`, configured by name,
+//! or the lattice A* (`AStarGrid`, [`crate::astar`]) behind the same type.
 use std::time::{Duration, Instant};
 
+use crate::astar::{self, Lattice, LatticeGoal};
 use crate::config::{Objective, PlannerConfig};
 use crate::error::{MotionError, ShimStatus};
 use crate::ffi::{self, MotionCheck, ShimFailure, SolveOptions};
@@ -94,7 +96,9 @@ impl std::fmt::Debug for Goal {
     }
 }
 
-/// An OMPL planner chosen and tuned by a [`PlannerConfig`].
+/// A planner chosen and tuned by a [`PlannerConfig`]: any OMPL geometric planner by its class
+/// name, or `AStarGrid`, the deterministic lattice A* (see the crate docs), which takes the
+/// same validity tests, goals and configuration and returns the same [`Solution`].
 ///
 /// ```
 /// use motion::{Goal, JointBounds, Planner, PlannerConfig};
@@ -111,9 +115,16 @@ impl std::fmt::Debug for Goal {
 /// ```
 #[derive(Debug)]
 pub struct Planner {
-    problem: ffi::Problem,
+    backend: Backend,
     config: PlannerConfig,
     bounds: JointBounds,
+}
+
+/// Who plans: OMPL through the shim, or the lattice A* in Rust.
+#[derive(Debug)]
+enum Backend {
+    Ompl(ffi::Problem),
+    Lattice(Box<Lattice>),
 }
 
 impl Planner {
@@ -122,6 +133,17 @@ impl Planner {
     pub fn new(bounds: &JointBounds, config: &PlannerConfig) -> Result<Self, MotionError> {
         config.validate()?;
         registry::check_planner_name(&config.name)?;
+        if config.name == astar::NAME {
+            let mut planner = Planner {
+                backend: Backend::Lattice(Box::new(Lattice::new(bounds))),
+                config: config.clone(),
+                bounds: bounds.clone(),
+            };
+            for (key, value) in &config.params {
+                planner.set_param(key, &value.to_string())?;
+            }
+            return Ok(planner);
+        }
         let mut problem = ffi::Problem::new(bounds.lower(), bounds.upper(), config.seed)?;
         problem.set_planner(&config.name)?;
         if let Some(r) = config.resolution {
@@ -131,7 +153,7 @@ impl Planner {
             problem.set_path_length_objective(cost_threshold)?;
         }
         let mut planner = Planner {
-            problem,
+            backend: Backend::Ompl(problem),
             config: config.clone(),
             bounds: bounds.clone(),
         };
@@ -151,10 +173,13 @@ impl Planner {
         &self.bounds
     }
 
-    /// The planner's parameters with their current values, read from OMPL.
+    /// The planner's parameters with their current values, read from OMPL (or `AStarGrid`'s).
     pub fn params(&self) -> Result<Vec<ParamInfo>, MotionError> {
-        Ok(self
-            .problem
+        let problem = match &self.backend {
+            Backend::Ompl(p) => p,
+            Backend::Lattice(l) => return Ok(l.param_infos()),
+        };
+        Ok(problem
             .params()?
             .into_iter()
             .map(|(name, default, range)| ParamInfo {
@@ -167,20 +192,26 @@ impl Planner {
 
     /// The current value of one OMPL parameter, as OMPL prints it.
     pub fn param(&self, key: &str) -> Result<String, MotionError> {
-        self.problem
-            .param(key)
-            .map_err(|f| self.param_error(key, "", f))
+        match &self.backend {
+            Backend::Ompl(p) => p.param(key).map_err(|f| self.param_error(key, "", f)),
+            Backend::Lattice(l) => l.param(key),
+        }
     }
 
-    /// Sets one OMPL parameter by OMPL's name.
+    /// Sets one parameter by OMPL's name (or `AStarGrid`'s: `step`, `connectivity`, ...).
     pub fn set_param(&mut self, key: &str, value: &str) -> Result<(), MotionError> {
-        self.problem
-            .set_param(key, value)
-            .map_err(|f| self.param_error(key, value, f))
+        let result = match &mut self.backend {
+            Backend::Ompl(p) => p.set_param(key, value),
+            Backend::Lattice(l) => return l.set_param(key, value),
+        };
+        result.map_err(|f| self.param_error(key, value, f))
     }
 
     fn param_error(&self, key: &str, value: &str, f: ShimFailure) -> MotionError {
-        let params = self.problem.params().unwrap_or_default();
+        let params = match &self.backend {
+            Backend::Ompl(p) => p.params().unwrap_or_default(),
+            Backend::Lattice(_) => Vec::new(),
+        };
         let planner = self.config.name.clone();
         match f.status {
             ShimStatus::UnknownParam => MotionError::UnknownParam {
@@ -215,10 +246,13 @@ impl Planner {
     where
         F: Fn(&[f64]) -> bool + Send + Sync + 'static,
     {
-        // Only fails on a null handle or callback, which cannot happen here.
-        self.problem
-            .set_state_validity(Box::new(f))
-            .expect("the shim accepts a non-null validity callback");
+        match &mut self.backend {
+            // Only fails on a null handle or callback, which cannot happen here.
+            Backend::Ompl(p) => p
+                .set_state_validity(Box::new(f))
+                .expect("the shim accepts a non-null validity callback"),
+            Backend::Lattice(l) => l.set_state_validity(Box::new(f)),
+        }
     }
 
     /// A motion validator that checks a whole edge `a -> b` in one call (instead of OMPL's
@@ -227,16 +261,23 @@ impl Planner {
     where
         F: Fn(&[f64], &[f64]) -> MotionCheck + Send + Sync + 'static,
     {
-        self.problem
-            .set_motion_validity(Some(Box::new(f)))
-            .expect("the shim accepts a non-null motion callback");
+        match &mut self.backend {
+            Backend::Ompl(p) => p
+                .set_motion_validity(Some(Box::new(f)))
+                .expect("the shim accepts a non-null motion callback"),
+            Backend::Lattice(l) => l.set_motion_validity(Some(Box::new(f))),
+        }
     }
 
-    /// Restores OMPL's `DiscreteMotionValidator` (the default).
+    /// Restores OMPL's `DiscreteMotionValidator` (the default; `AStarGrid` then tests the
+    /// states along each edge at the configured resolution the same way).
     pub fn use_discrete_motion_validator(&mut self) {
-        self.problem
-            .set_motion_validity(None)
-            .expect("the shim accepts a null motion callback");
+        match &mut self.backend {
+            Backend::Ompl(p) => p
+                .set_motion_validity(None)
+                .expect("the shim accepts a null motion callback"),
+            Backend::Lattice(l) => l.set_motion_validity(None),
+        }
     }
 
     fn check_state(&self, what: &'static str, q: &[f64]) -> Result<(), MotionError> {
@@ -256,46 +297,75 @@ impl Planner {
     /// The start state.
     pub fn set_start(&mut self, q: &[f64]) -> Result<(), MotionError> {
         self.check_state("start state", q)?;
-        Ok(self.problem.set_start(q)?)
+        match &mut self.backend {
+            Backend::Ompl(p) => Ok(p.set_start(q)?),
+            Backend::Lattice(l) => {
+                l.set_start(q);
+                Ok(())
+            }
+        }
     }
 
     /// The goal.
     pub fn set_goal(&mut self, goal: Goal) -> Result<(), MotionError> {
         let threshold = self.config.goal_threshold;
-        match goal {
-            Goal::State(q) => {
-                self.check_state("goal state", &q)?;
-                Ok(self.problem.set_goal_states(&q, 1, threshold)?)
-            }
+        match &goal {
+            Goal::State(q) => self.check_state("goal state", q)?,
             Goal::States(qs) => {
                 if qs.is_empty() {
                     return Err(MotionError::InvalidConfig(
                         "an empty set of goal states".into(),
                     ));
                 }
-                for q in &qs {
+                for q in qs {
                     self.check_state("goal state", q)?;
                 }
-                let flat: Vec<f64> = qs.iter().flatten().copied().collect();
-                Ok(self.problem.set_goal_states(&flat, qs.len(), threshold)?)
             }
-            Goal::Region {
-                distance,
-                threshold,
-            } => {
-                if !(threshold.is_finite() && threshold >= 0.0) {
+            Goal::Region { threshold, .. } => {
+                if !(threshold.is_finite() && *threshold >= 0.0) {
                     return Err(MotionError::InvalidConfig(format!(
                         "goal region threshold must be >= 0, not {threshold}"
                     )));
                 }
-                Ok(self.problem.set_goal_region(distance, threshold)?)
             }
+        }
+        let problem = match &mut self.backend {
+            Backend::Ompl(p) => p,
+            Backend::Lattice(l) => {
+                l.set_goal(match goal {
+                    Goal::State(q) => LatticeGoal::States(vec![q]),
+                    Goal::States(qs) => LatticeGoal::States(qs),
+                    Goal::Region {
+                        distance,
+                        threshold,
+                    } => LatticeGoal::Region {
+                        distance,
+                        threshold,
+                    },
+                });
+                return Ok(());
+            }
+        };
+        match goal {
+            Goal::State(q) => Ok(problem.set_goal_states(&q, 1, threshold)?),
+            Goal::States(qs) => {
+                let flat: Vec<f64> = qs.iter().flatten().copied().collect();
+                Ok(problem.set_goal_states(&flat, qs.len(), threshold)?)
+            }
+            Goal::Region {
+                distance,
+                threshold,
+            } => Ok(problem.set_goal_region(distance, threshold)?),
         }
     }
 
     /// Plans within the configured time limit and termination conditions; simplifies and
     /// interpolates an exact path as configured.
     pub fn solve(&mut self) -> Result<Solution, MotionError> {
+        let problem = match &mut self.backend {
+            Backend::Ompl(p) => p,
+            Backend::Lattice(l) => return l.solve(&self.config),
+        };
         let c = &self.config;
         let options = SolveOptions {
             time_limit: c.time_limit,
@@ -305,9 +375,9 @@ impl Planner {
             convergence_epsilon: c.termination.cost_convergence.map_or(0.0, |k| k.epsilon),
             clear_before_solve: c.clear_before_solve,
         };
-        let (states_before, motions_before) = self.problem.callback_calls();
-        let report = self.problem.solve(&options);
-        self.raise_panic()?;
+        let (states_before, motions_before) = problem.callback_calls();
+        let report = problem.solve(&options);
+        raise_panic(problem)?;
         let report = report?;
 
         let post_start = Instant::now();
@@ -318,17 +388,17 @@ impl Planner {
                 let mut n = raw_states;
                 if self.config.simplify {
                     let t = self.config.simplify_time.unwrap_or(self.config.time_limit);
-                    n = self.problem.simplify(t)?;
-                    self.raise_panic()?;
+                    n = problem.simplify(t)?;
+                    raise_panic(problem)?;
                 }
                 if let Some(count) = self.config.interpolate {
-                    n = self.problem.interpolate(count)?;
+                    n = problem.interpolate(count)?;
                 }
-                PlanOutcome::Exact(self.path(dim, n)?)
+                PlanOutcome::Exact(path(problem, dim, n)?)
             }
             ompl_sys::OMPL_SHIM_PLANNER_APPROXIMATE_SOLUTION if raw_states > 0 => {
                 PlanOutcome::Approximate {
-                    path: self.path(dim, raw_states)?,
+                    path: path(problem, dim, raw_states)?,
                     distance_to_goal: report.distance_to_goal,
                 }
             }
@@ -341,7 +411,7 @@ impl Planner {
             _ if report.aborted_by_callback => PlanOutcome::Abort,
             _ => PlanOutcome::Unknown,
         };
-        let (states_after, motions_after) = self.problem.callback_calls();
+        let (states_after, motions_after) = problem.callback_calls();
         Ok(Solution {
             outcome,
             stats: SolveStats {
@@ -351,22 +421,23 @@ impl Planner {
                 state_checks: states_after - states_before,
                 motion_checks: motions_after - motions_before,
                 raw_states,
+                expansions: 0,
             },
         })
     }
+}
 
-    fn path(&self, dim: usize, states: usize) -> Result<Path, MotionError> {
-        let flat = self.problem.path(states)?;
-        Path::from_flat(dim, flat).ok_or_else(|| MotionError::Ffi {
-            status: ShimStatus::BadArgument,
-            message: "the shim returned a path of the wrong size".into(),
-        })
-    }
+fn path(problem: &ffi::Problem, dim: usize, states: usize) -> Result<Path, MotionError> {
+    let flat = problem.path(states)?;
+    Path::from_flat(dim, flat).ok_or_else(|| MotionError::Ffi {
+        status: ShimStatus::BadArgument,
+        message: "the shim returned a path of the wrong size".into(),
+    })
+}
 
-    fn raise_panic(&self) -> Result<(), MotionError> {
-        match self.problem.take_panic() {
-            Some((callback, message)) => Err(MotionError::CallbackPanicked { callback, message }),
-            None => Ok(()),
-        }
+fn raise_panic(problem: &ffi::Problem) -> Result<(), MotionError> {
+    match problem.take_panic() {
+        Some((callback, message)) => Err(MotionError::CallbackPanicked { callback, message }),
+        None => Ok(()),
     }
 }

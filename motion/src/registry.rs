@@ -1,37 +1,43 @@
-//! The planners OMPL offers, as read from OMPL at run time.
+//! The planners OMPL offers, as read from OMPL at run time, plus our lattice A* (`AStarGrid`).
 use serde::Serialize;
 
+use crate::astar;
 use crate::error::MotionError;
 use crate::ffi;
 
-/// One parameter of a planner, as OMPL's `ParamSet` reports it.
+/// One parameter of a planner, as OMPL's `ParamSet` reports it (for `AStarGrid`, its own table).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct ParamInfo {
     /// OMPL's parameter name.
     pub name: String,
     /// Its value on a freshly constructed planner.
     pub default: String,
-    /// OMPL's range suggestion (`"0.:1.:1."` style; may be empty).
+    /// OMPL's range suggestion (`"0.:1.:1."` style; may be empty); for `AStarGrid`, what a
+    /// valid value is, in words.
     pub range: String,
 }
 
 /// A planner and its parameters.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct PlannerInfo {
-    /// OMPL's class name.
+    /// OMPL's class name (or `AStarGrid`).
     pub name: String,
     /// Its parameters in OMPL's order.
     pub params: Vec<ParamInfo>,
 }
 
-/// Names of every planner that can be chosen by configuration, in registry order.
+/// Names of every planner that can be chosen by configuration: OMPL's in registry order, then
+/// `AStarGrid`.
 ///
 /// ```
 /// let names = motion::planner_names();
 /// assert!(names.iter().any(|n| n == "RRTConnect"));
+/// assert_eq!(names.last().map(String::as_str), Some("AStarGrid"));
 /// ```
 pub fn planner_names() -> Vec<String> {
-    ffi::planner_names()
+    let mut names = ffi::planner_names();
+    names.push(astar::NAME.to_owned());
+    names
 }
 
 /// OMPL geometric planners that cannot be constructed from a state space alone, with why.
@@ -59,9 +65,22 @@ pub(crate) fn check_planner_name(name: &str) -> Result<(), MotionError> {
     })
 }
 
-/// Constructs `name` over a `dim`-dimensional unit box and reads its parameters from OMPL.
+/// Constructs `name` over a `dim`-dimensional unit box and reads its parameters from OMPL
+/// (`AStarGrid`'s come from its own table; they do not depend on `dim`).
+///
+/// ```
+/// let info = motion::describe_planner("AStarGrid", 3).unwrap();
+/// let step = info.params.iter().find(|p| p.name == "step").unwrap();
+/// assert_eq!(step.default, "0.05");
+/// ```
 pub fn describe_planner(name: &str, dim: usize) -> Result<PlannerInfo, MotionError> {
     check_planner_name(name)?;
+    if name == astar::NAME {
+        return Ok(PlannerInfo {
+            name: name.to_owned(),
+            params: astar::default_param_infos(),
+        });
+    }
     let dim = dim.max(1);
     let mut problem = ffi::Problem::new(&vec![-1.0; dim], &vec![1.0; dim], 0)?;
     problem.set_planner(name)?;
