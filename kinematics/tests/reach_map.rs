@@ -294,7 +294,7 @@ fn the_reach_bound_contains_the_tip_and_is_tight_for_a_planar_arm() {
 }
 
 #[test]
-fn maps_are_deterministic_for_both_deterministic_solvers() {
+fn maps_are_deterministic_for_both_deterministic_solvers_whatever_the_thread_count() {
     let c = spatial();
     for strategy in [IkStrategy::Optimisation, IkStrategy::Kdl] {
         let options = ReachabilityOptions {
@@ -302,8 +302,16 @@ fn maps_are_deterministic_for_both_deterministic_solvers() {
             ik_strategy: strategy,
             ..coarse()
         };
-        let a = ReachabilityMap::build(&c, &options).unwrap();
-        let b = ReachabilityMap::build(&c, &options).unwrap();
+        // One worker thread and three (on two cores): the same map.
+        let build_with = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| ReachabilityMap::build(&c, &options).unwrap())
+        };
+        let a = build_with(1);
+        let b = build_with(3);
         assert!(a == b, "{strategy:?}: two builds with the same seed differ");
         assert!(a.reachable_voxel_count() > 0, "{strategy:?}");
     }

@@ -59,8 +59,9 @@ pub struct ReachabilityOptions {
     /// the solution of each of this many nearest solved orientations of the same voxel
     /// (default: 4; 0: no second pass).
     pub neighbour_seeds: usize,
-    /// The IK solver (default: [`IkStrategy::Optimisation`], about ten times faster than KDL's
-    /// LMA restarts on the Panda). [`IkStrategy::Kdl`] is also accepted;
+    /// The IK solver (default: [`IkStrategy::Optimisation`]: on the Panda at 20 cm with 64
+    /// orientations and no second pass, 7.5 s against 111 s for KDL's LMA restarts, with the
+    /// same reachable voxels). [`IkStrategy::Kdl`] is also accepted;
     /// [`IkStrategy::Race`] is rejected because which racer wins depends on thread timing, so
     /// the map would not be reproducible.
     pub ik_strategy: IkStrategy,
@@ -231,7 +232,7 @@ impl Progress {
         }
         let bar = ProgressBar::new(total as u64);
         if let Ok(style) = ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} voxels ({per_sec}, eta {eta})",
+            "{elapsed_precise} [{bar:40}] {pos}/{len} voxels {percent}% (eta {eta})",
         ) {
             bar.set_style(style.progress_chars("=> "));
         }
