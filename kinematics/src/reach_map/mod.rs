@@ -74,7 +74,7 @@ pub struct ReachabilityOptions {
     /// are unreachable either way; `false` tries them anyway (for testing the bound).
     pub prune: bool,
     /// Report progress on stderr (default: false): an indicatif progress bar when stderr is a
-    /// terminal, otherwise one line per 10% of the voxels.
+    /// terminal, otherwise one line per 10% of the voxels tried.
     pub progress: bool,
 }
 
@@ -220,7 +220,7 @@ enum Progress {
 
 impl Progress {
     fn new(enabled: bool, total: usize) -> Self {
-        if !enabled {
+        if !enabled || total == 0 {
             return Progress::Off;
         }
         if !std::io::stderr().is_terminal() {
@@ -327,19 +327,22 @@ impl ReachabilityMap {
             .iter()
             .map(|l| 0.0f64.clamp(l.lower, l.upper))
             .collect();
-        let progress = Progress::new(options.progress, total);
+        // Progress counts the voxels that are tried (a pruned one costs nothing).
+        let tried: Vec<bool> = (0..total)
+            .map(|index| !options.prune || map.meets_bound(index))
+            .collect();
+        let progress = Progress::new(options.progress, tried.iter().filter(|&&t| t).count());
         let voxels: Result<Vec<Voxel>, KinematicsError> = (0..total)
             .into_par_iter()
             .map_init(
                 || chain.try_clone(),
                 |worker, index| {
+                    if !tried[index] {
+                        return Ok(Voxel::default());
+                    }
                     let worker = worker.as_ref().map_err(clone_error)?;
-                    let voxel = if options.prune && !map.meets_bound(index) {
-                        Voxel::default()
-                    } else {
-                        let centre = map.centre_of(index);
-                        solve_voxel(worker, &centre, &rotations, &seed_q, options, index)?
-                    };
+                    let centre = map.centre_of(index);
+                    let voxel = solve_voxel(worker, &centre, &rotations, &seed_q, options, index)?;
                     progress.inc();
                     Ok(voxel)
                 },
