@@ -121,6 +121,35 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn zero_cost_operators_belong_to_the_relaxed_plan() {
+        // elevators' board/leave cost nothing under action costs: h_FF must still put them in
+        // the relaxed plan and prefer them (a fact outside the state reached at cost 0 has a
+        // supporter), or greedy search wanders on the zero-cost plateau
+        let d = parse_domain("d", "(define (domain z) (:requirements :strips :action-costs)
+            (:predicates (at ?x) (adj ?x ?y) (boarded) (delivered))
+            (:functions (total-cost))
+            (:action board :parameters () :precondition (at c0) :effect (boarded))
+            (:action go :parameters (?x ?y) :precondition (and (at ?x) (adj ?x ?y))
+              :effect (and (not (at ?x)) (at ?y) (increase (total-cost) 3)))
+            (:action leave :parameters () :precondition (and (boarded) (at c2)) :effect (delivered)))").unwrap();
+        let p = parse_problem("p", "(define (problem p) (:domain z) (:objects c0 c1 c2)
+            (:init (at c0) (adj c0 c1) (adj c1 c2)) (:goal (delivered)) (:metric minimize (total-cost)))").unwrap();
+        let t = ground(&d, &p, &GroundOptions::default()).unwrap();
+        let mut ff = HFf::new(&t);
+        assert_eq!(ff.estimate(&t.init), Some(6));
+        let mut names: Vec<&str> = ff
+            .preferred()
+            .iter()
+            .map(|&o| t.operators[o].name.as_str())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["board", "go c0 c1"]);
+        // after boarding, h_add sees the goal two moves away
+        let s = t.apply(t.find_operator("board").unwrap(), &t.init);
+        assert_eq!(HAdd::new(&t).estimate(&s), Some(6));
+    }
+
+    #[test]
     fn dead_ends_are_detected() {
         let t = line(4);
         // a state where the agent is nowhere cannot reach the goal

@@ -69,7 +69,9 @@ impl Explorer {
             if c > self.fact_cost[f as usize] {
                 continue;
             }
-            if self.is_goal[f as usize] && c > 0 {
+            // A goal reached here for the first time (zero-cost operators can reach facts
+            // outside the state at cost 0, so "not in the state" is the test, not `c > 0`).
+            if self.is_goal[f as usize] && !s.contains(crate::FactId(f)) {
                 goals_left -= 1;
                 if goals_left == 0 {
                     break;
@@ -204,7 +206,10 @@ impl Heuristic for HFf {
             }
         }
         while let Some(f) = self.stack.pop() {
-            if self.e.fact_cost[f as usize] == 0 {
+            // Facts of the state need no supporter; a fact outside it always has one, even
+            // at cost 0 (zero-cost operators such as elevators' board/leave belong to the
+            // relaxed plan and are preferred like any other).
+            if s.contains(crate::FactId(f)) {
                 continue;
             }
             let ro = self.e.supporter[f as usize] as usize;
