@@ -6,7 +6,12 @@ problem; the script prints a Markdown table: solved, wall time, plan length, exp
 
     cargo build -p taskplan --release --example pddl
     pip install pyperplan up-fast-downward
-    python3 taskplan/benches/ipc_compare.py [--limit 30] [--domains blocksworld,gripper,...]
+    python3 taskplan/benches/ipc_compare.py [--limit 30] [--domains blocksworld,gripper,...] [--json out.jsonl]
+
+After the table it prints a summary: solved and total wall time per planner (timeouts count
+with the limit), taskplan's speedup over pyperplan on the problems both solve, and taskplan's
+total wall time as a fraction of Fast Downward's (over the whole set, and over the problems
+both solve).
 
 Configurations compared (all greedy with the FF heuristic):
   taskplan  : --search lazy-gbfs --heuristic hff   (Fast Downward's lazy greedy FF, boosted preferred ops)
@@ -15,7 +20,7 @@ Configurations compared (all greedy with the FF heuristic):
   fd        : --evaluator h=ff() --search lazy_greedy([h],preferred=[h])
 Every taskplan plan is also checked by taskplan's lifted validator (--validate).
 """
-import argparse, glob, os, re, subprocess, sys, time
+import argparse, glob, json, os, re, subprocess, sys, time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FIX = os.path.join(HERE, "..", "tests", "fixtures")
@@ -52,7 +57,8 @@ def ours(search):
         m = re.search(r"; cost = (\d+)", out)
         e = re.search(r"expanded (\d+)", out)
         ok = rc == 0 and m and "plan valid" in out
-        return ok, dt, int(m.group(1)) if m else None, int(e.group(1)) if e else None
+        length = sum(1 for line in out.splitlines() if line.startswith("("))
+        return ok, dt, length if m else None, int(e.group(1)) if e else None
     return go
 
 
@@ -79,8 +85,10 @@ def fast_downward(dom, prob, limit, tmp):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--limit", type=float, default=30.0)
-    ap.add_argument("--domains", default="blocksworld,gripper,logistics,miconic,satellite,visitall,depots,grocery")
+    ap.add_argument("--domains", default="blocksworld,gripper,logistics,miconic,satellite,visitall,depots,elevators,rovers,freecell,grocery")
+    ap.add_argument("--json", help="also write one JSON line per (problem, planner) to this file")
     a = ap.parse_args()
+    rows = []
     planners = [("taskplan", ours("lazy-gbfs")), ("taskplan-ehc", ours("ehc")), ("pyperplan", pyperplan), ("fd", fast_downward)]
     tmp = os.path.join("/tmp", "taskplan-bench")
     os.makedirs(tmp, exist_ok=True)
@@ -96,6 +104,7 @@ def main():
             row = []
             for n, f in planners:
                 ok, dt, length, exp = f(os.path.abspath(dom), os.path.abspath(prob), a.limit, tmp)
+                rows.append({"problem": f"{d}/{os.path.basename(prob)}", "planner": n, "solved": bool(ok), "wall_s": dt, "length": length, "expanded": exp})
                 if ok is None:
                     row.append("n/a")
                     continue
@@ -107,6 +116,39 @@ def main():
                     row.append(f"unsolved ({dt:.1f})")
             print(f"| {d}/{os.path.basename(prob)} | " + " | ".join(row) + " |", flush=True)
     print("| **total solved / wall s** | " + " | ".join(f"**{totals[n][0]} / {totals[n][1]:.1f}**" for n, _ in planners) + " |")
+    if a.json:
+        with open(a.json, "w") as f:
+            for r in rows:
+                f.write(json.dumps(r) + "\n")
+    summary(rows, [n for n, _ in planners])
+
+
+def summary(rows, names):
+    """Totals, speedup over pyperplan and ratio to Fast Downward, computed from the rows."""
+    by = {}
+    for r in rows:
+        by.setdefault(r["planner"], {})[r["problem"]] = r
+    print()
+    print(f"{len(by.get(names[0], {}))} problems")
+    for n in names:
+        rs = by.get(n, {}).values()
+        print(f"- {n}: solved {sum(r['solved'] for r in rs)}, total wall {sum(r['wall_s'] for r in rs):.1f} s")
+
+    def both(x, y):
+        return [p for p in by.get(x, {}) if by[x][p]["solved"] and by.get(y, {}).get(p, {}).get("solved")]
+
+    for ours in [n for n in names if n.startswith("taskplan")]:
+        for other in ["pyperplan", "fd"]:
+            if other not in by:
+                continue
+            common = both(ours, other)
+            t_o = sum(by[ours][p]["wall_s"] for p in common)
+            t_x = sum(by[other][p]["wall_s"] for p in common)
+            all_o = sum(r["wall_s"] for r in by[ours].values())
+            all_x = sum(r["wall_s"] for r in by[other].values())
+            print(f"- {ours} vs {other}: both solve {len(common)}; there {t_o:.2f} s vs {t_x:.2f} s "
+                  f"(speedup {t_x / max(t_o, 1e-9):.1f}x); whole set {all_o:.1f} s vs {all_x:.1f} s "
+                  f"(ratio {all_o / max(all_x, 1e-9):.2f})")
 
 
 if __name__ == "__main__":
