@@ -8,6 +8,12 @@
 //! temporal plan as `start: (action args) [duration]` lines and `; makespan = X`. With `--json`
 //! one JSON object per line (JSON Lines), `{"type": "task_plan", "data": {...}}`; fields may be
 //! added over time.
+//!
+//! Durative tasks that *require* concurrency ([`requires_concurrency`]: an action adds at start
+//! what it deletes at end) are planned by the snap-action planner ([`plan_concurrent`]); the
+//! output is then the timed plan alone (`start: (action args) [duration]` lines, then
+//! `; makespan = X`), since no sequential plan exists. `--search`/`--heuristic` do not apply
+//! there (it is greedy best-first on h_FF of the snap task).
 
 use crate::error::Error;
 use crate::ground::{GroundOptions, ground};
@@ -15,7 +21,11 @@ use crate::pddl::{Domain, Problem, parse_domain, parse_problem};
 use crate::plan::{CostedPlan, Plan};
 use crate::registry::{self, SearchOptions};
 use crate::search::{Limits, SearchOutcome, SearchStats, plan_cost};
-use crate::temporal::{ScheduleOptions, improve, validate_schedule};
+use crate::task::Task;
+use crate::temporal::{
+    ScheduleOptions, TemporalOutcome, improve, plan_concurrent, requires_concurrency,
+    validate_schedule,
+};
 use crate::validate::{Verdict, validate};
 use std::io::Write;
 use std::path::PathBuf;
@@ -160,6 +170,9 @@ pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
         None => Limits::default(),
     };
     let mut stats = SearchStats::default();
+    if task.temporal && requires_concurrency(&task) {
+        return run_concurrent(args, (&d, &p, &task), &limits, (t_parse, t_ground), out);
+    }
     let t1 = Instant::now();
     let outcome = s.search(&task, h.as_mut(), &limits, &mut stats);
     let t_search = t1.elapsed();
@@ -252,6 +265,100 @@ pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
             "; {} + {}: {} facts, {} operators; expanded {} generated {} evaluated {}",
             args.search,
             args.heuristic,
+            task.num_facts(),
+            task.operators.len(),
+            stats.expanded,
+            stats.generated,
+            stats.evaluated
+        )?;
+        writeln!(
+            out,
+            "; parse {:.3}s ground {:.3}s search {:.3}s",
+            t_parse.as_secs_f64(),
+            t_ground.as_secs_f64(),
+            t_search.as_secs_f64()
+        )?;
+    }
+    Ok(Outcome::Solved)
+}
+
+/// The job for a durative task that requires concurrency: the snap-action planner, the timed
+/// plan validated against the lifted domain when asked.
+fn run_concurrent(
+    args: &PddlArgs,
+    (d, p, task): (&Domain, &Problem, &Task),
+    limits: &Limits,
+    (t_parse, t_ground): (Duration, Duration),
+    out: &mut impl Write,
+) -> Result<Outcome, Error> {
+    let mut so = ScheduleOptions::for_task(task);
+    so.resource_types = args.resource_types.clone();
+    let mut stats = SearchStats::default();
+    let t1 = Instant::now();
+    let outcome = plan_concurrent(task, &so, limits, &mut stats)?;
+    let t_search = t1.elapsed();
+    let times = serde_json::json!({"parse_s": t_parse.as_secs_f64(), "ground_s": t_ground.as_secs_f64(), "search_s": t_search.as_secs_f64()});
+    let info = serde_json::json!({"facts": task.num_facts(), "operators": task.operators.len()});
+    let sch = match outcome {
+        TemporalOutcome::Solved(sch) => sch,
+        other => {
+            let (kind, reason, res) = match other {
+                TemporalOutcome::Unsolvable(r) => ("unsolvable", r, Outcome::Unsolvable),
+                TemporalOutcome::OutOfTime => (
+                    "out_of_time",
+                    "the time limit was reached".to_string(),
+                    Outcome::OutOfTime,
+                ),
+                _ => (
+                    "out_of_memory",
+                    "the state limit was reached".to_string(),
+                    Outcome::OutOfTime,
+                ),
+            };
+            if args.json {
+                writeln!(
+                    out,
+                    "{}",
+                    serde_json::json!({"type": "task_plan", "data": {"outcome": kind, "reason": reason, "planner": "snap", "stats": stats, "times": times, "task": info}})
+                )?;
+            } else {
+                writeln!(out, "; {kind}: {reason}")?;
+                writeln!(
+                    out,
+                    "; expanded {} generated {} evaluated {}",
+                    stats.expanded, stats.generated, stats.evaluated
+                )?;
+            }
+            return Ok(res);
+        }
+    };
+    let valid = if args.validate {
+        let v = validate_schedule(d, p, &sch, so.epsilon)?;
+        if !v.is_valid() {
+            return Err(Error::Plan(format!(
+                "internal error: the temporal planner returned a timed plan the validator rejects: {v}"
+            )));
+        }
+        Some(true)
+    } else {
+        None
+    };
+    if args.json {
+        writeln!(
+            out,
+            "{}",
+            serde_json::json!({"type": "task_plan", "data": {
+                "outcome": "solved", "planner": "snap", "schedule": sch, "makespan": sch.makespan,
+                "valid": valid, "stats": stats, "times": times, "task": info}})
+        )?;
+    } else {
+        write!(out, "{sch}")?;
+        if valid.is_some() {
+            writeln!(out, "; schedule validated")?;
+        }
+        writeln!(
+            out,
+            "; snap-action search + hff (required concurrency): {} facts, {} operators; expanded {} generated {} evaluated {}",
             task.num_facts(),
             task.operators.len(),
             stats.expanded,

@@ -127,6 +127,10 @@ pub enum FactKind {
     Not(GroundAtom),
     /// The artificial "goal reached" fact of a disjunctive goal.
     Goal,
+    /// "The durative action (the operator's name) is running": the fact between the start
+    /// and the end snap action of the temporal planner's snap task
+    /// ([`crate::temporal::SnapTask`]).
+    Running(String),
 }
 
 impl fmt::Display for FactKind {
@@ -135,6 +139,7 @@ impl fmt::Display for FactKind {
             FactKind::Atom(a) => write!(f, "{a}"),
             FactKind::Not(a) => write!(f, "(not {a})"),
             FactKind::Goal => write!(f, "(goal-reached)"),
+            FactKind::Running(op) => write!(f, "(running {op})"),
         }
     }
 }

@@ -451,7 +451,10 @@ impl Grounder<'_> {
                     .push((si, b[..s.params.len()].to_vec(), vec![]));
                 return Ok(());
             }
-            for &a in &add {
+            // Reachability runs over snap actions: an `at start` add that the action's own
+            // end deletes (a fact true only while it runs, e.g. a lit match) is missing
+            // from the compressed action but reachable for actions running concurrently.
+            for &a in add.iter().chain(&sadd) {
                 self.reach(a);
             }
             let cost = self.cost_of(cost, &name)?;
@@ -1003,7 +1006,13 @@ fn finish(
             }
             None => None,
         };
-        if add.is_empty() && del.is_empty() && cond.is_empty() {
+        let timed_effects = temporal.as_ref().is_some_and(|t| {
+            !(t.start_add.is_empty()
+                && t.start_del.is_empty()
+                && t.end_add.is_empty()
+                && t.end_del.is_empty())
+        });
+        if add.is_empty() && del.is_empty() && cond.is_empty() && !timed_effects {
             continue;
         }
         let mut sp: Vec<u32> = op

@@ -10,6 +10,10 @@
 //! Durative actions use their fixed durations; instantaneous actions last
 //! [`ScheduleOptions::default_duration`].
 
+pub mod snap;
+
+pub use snap::{SnapTask, TemporalOutcome, plan as plan_concurrent, requires_concurrency};
+
 use crate::error::Error;
 use crate::pddl::{Domain, Effect, Formula, GroundAtom, Problem, Term, TimeSpec};
 use crate::plan::{Plan, Step};
