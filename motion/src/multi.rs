@@ -724,48 +724,149 @@ pub struct ModeReport {
     pub median_ms: f64,
 }
 
+/// Where [`random_queries`] puts the arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum QuerySpace {
+    /// Anywhere in the joint space (uniform joint vectors).
+    Anywhere,
+    /// In the arms' shared workspace (default): each arm's tool (its chain's tip) within
+    /// `0.6 R` horizontally of the centroid of the arms' bases, `R` being the bases' mean
+    /// horizontal distance from it (0.5 m if there is one arm), and between the bases' mean
+    /// height and 0.6 m above it — the region over a table the arms share, where they pick and
+    /// place and get in each other's way.
+    #[default]
+    Shared,
+    /// The arms exchange places: starts as [`QuerySpace::Shared`], and each arm's goal puts its
+    /// tool where the next arm's tool starts (arm `i` to arm `i + 1`'s, the last to the
+    /// first's), found by position-only IK — the relay pattern, in which the straight line
+    /// between start and goal runs the arms through each other.
+    Exchange,
+}
+
 /// `queries` seeded random queries for `robots`: a start and a goal joint vector per arm,
 /// all arms valid together at the start and at the goal (in the scene as it stands, the
-/// other robots at their current configurations). The same seed gives the same queries.
+/// other robots at their current configurations), sampled in `space` (rejection sampling of
+/// uniform joint vectors, arm by arm). The same seed gives the same queries.
 #[allow(clippy::type_complexity)]
 pub fn random_queries(
     scene: &Scene,
     robots: &[&str],
     queries: usize,
     seed: u64,
+    space: QuerySpace,
 ) -> Result<Vec<(Vec<Vec<f64>>, Vec<Vec<f64>>)>, SceneError> {
     let idx = scene.group_indices(robots)?;
+    let bases: Vec<nalgebra::Vector3<f64>> = idx
+        .iter()
+        .map(|&r| scene.base_pose_index(r).translation.vector)
+        .collect();
+    let centre = bases.iter().sum::<nalgebra::Vector3<f64>>() / bases.len() as f64;
+    let horizontal = |v: nalgebra::Vector3<f64>| (v.x * v.x + v.y * v.y).sqrt();
+    let mean_r = bases.iter().map(|b| horizontal(b - centre)).sum::<f64>() / bases.len() as f64;
+    let radius = 0.6 * if bases.len() > 1 { mean_r } else { 0.5 };
+    let in_space = |r: usize, q: &[f64]| match space {
+        QuerySpace::Anywhere => true,
+        QuerySpace::Shared | QuerySpace::Exchange => {
+            let d = scene.tip_position_index(r, q) - centre;
+            horizontal(d) <= radius && (0.0..=0.6).contains(&d.z)
+        }
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let sample = |rng: &mut ChaCha8Rng| -> Option<Vec<Vec<f64>>> {
-        for _ in 0..100_000 {
-            let qs: Vec<Vec<f64>> = idx
-                .iter()
-                .map(|&r| {
-                    scene
+        'restart: for _ in 0..100 {
+            let mut qs: Vec<Vec<f64>> = Vec::with_capacity(idx.len());
+            for &r in &idx {
+                let found = (0..20_000).find_map(|_| {
+                    let q: Vec<f64> = scene
                         .bounds_index(r)
                         .iter()
                         .map(|&(lo, hi)| rng.random_range(lo..=hi))
-                        .collect()
-                })
-                .collect();
-            let moving: Vec<(usize, &[f64])> = idx
-                .iter()
-                .copied()
-                .zip(qs.iter().map(Vec::as_slice))
-                .collect();
-            if scene.group_valid(&moving, &[]) {
-                return Some(qs);
+                        .collect();
+                    if !in_space(r, &q) {
+                        return None;
+                    }
+                    let mut moving: Vec<(usize, &[f64])> = idx
+                        .iter()
+                        .copied()
+                        .zip(qs.iter().map(Vec::as_slice))
+                        .collect();
+                    moving.push((r, &q));
+                    scene.group_valid(&moving, &[]).then_some(q.clone())
+                });
+                match found {
+                    Some(q) => qs.push(q),
+                    None => continue 'restart,
+                }
             }
+            return Some(qs);
         }
         None
     };
+    // Exchange goals: arm i's tool to arm i+1's start tool position, by IK from seeded
+    // random joint vectors, each goal valid together with the goals before it.
+    let exchange = |rng: &mut ChaCha8Rng,
+                    start: &[Vec<f64>]|
+     -> Result<Option<Vec<Vec<f64>>>, SceneError> {
+        let n = idx.len();
+        let mut goals: Vec<Vec<f64>> = Vec::with_capacity(n);
+        for (i, &r) in idx.iter().enumerate() {
+            let p = scene.tip_position_index(idx[(i + 1) % n], &start[(i + 1) % n]);
+            let local = scene.base_pose_index(r).inverse() * Isometry3::translation(p.x, p.y, p.z);
+            let chain = scene.chain(scene.robot_id(r))?;
+            let mut found = None;
+            for _ in 0..20 {
+                let options = kinematics::RobustIkOptions {
+                    timeout: None,
+                    max_attempts: 20,
+                    strategy: kinematics::IkStrategy::Optimisation,
+                    position_only: true,
+                    rng_seed: rng.random(),
+                    ..kinematics::RobustIkOptions::default()
+                };
+                let seed = chain.random_joint_vector(rng);
+                let Ok(q) = chain.ik_robust(&local, &seed, &options) else {
+                    continue;
+                };
+                let mut moving: Vec<(usize, &[f64])> = idx
+                    .iter()
+                    .copied()
+                    .zip(goals.iter().map(Vec::as_slice))
+                    .collect();
+                moving.push((r, &q));
+                if scene.group_valid(&moving, &[]) {
+                    found = Some(q);
+                    break;
+                }
+            }
+            match found {
+                Some(q) => goals.push(q),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(goals))
+    };
     let mut out = Vec::with_capacity(queries);
+    let fail = || {
+        SceneError::InvalidArgument(format!(
+            "no valid joint configuration of {} found in {space:?} by rejection sampling",
+            robots.join(", ")
+        ))
+    };
     for _ in 0..queries {
+        if space == QuerySpace::Exchange {
+            let mut pair = None;
+            for _ in 0..100 {
+                let a = sample(&mut rng).ok_or_else(fail)?;
+                if let Some(b) = exchange(&mut rng, &a)? {
+                    pair = Some((a, b));
+                    break;
+                }
+            }
+            out.push(pair.ok_or_else(fail)?);
+            continue;
+        }
         let (Some(a), Some(b)) = (sample(&mut rng), sample(&mut rng)) else {
-            return Err(SceneError::InvalidArgument(format!(
-                "no valid joint configuration of {} found in 100000 samples",
-                robots.join(", ")
-            )));
+            return Err(fail());
         };
         out.push((a, b));
     }
@@ -785,8 +886,8 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Centralised against prioritised planning on the same queries: [`random_queries`] with
-/// `seed`, each solved by [`plan_prioritised`] (every arm to its goal, in the order of
+/// Centralised against prioritised planning on the same queries: [`random_queries`] in the
+/// arms' shared workspace ([`QuerySpace::Shared`]) with `seed`, each solved by [`plan_prioritised`] (every arm to its goal, in the order of
 /// `robots`, with [`PrioritisedOptions::default`]) and by [`plan_centralised`], both with
 /// `config` (its time limit per solve: a prioritised query makes one or more solves, a
 /// centralised one exactly one). Returns one report per mode, prioritised first. The scene's
@@ -796,6 +897,18 @@ pub fn compare_modes(
     robots: &[&str],
     queries: usize,
     seed: u64,
+    config: &PlannerConfig,
+) -> Result<Vec<ModeReport>, SceneError> {
+    compare_modes_in(scene, robots, queries, seed, QuerySpace::Shared, config)
+}
+
+/// [`compare_modes`] on queries drawn in `space`.
+pub fn compare_modes_in(
+    scene: &mut Arc<Scene>,
+    robots: &[&str],
+    queries: usize,
+    seed: u64,
+    space: QuerySpace,
     config: &PlannerConfig,
 ) -> Result<Vec<ModeReport>, SceneError> {
     scene_mut(scene)?;
@@ -811,7 +924,7 @@ pub fn compare_modes(
         }
         Ok(())
     };
-    let qs = random_queries(scene, robots, queries, seed)?;
+    let qs = random_queries(scene, robots, queries, seed, space)?;
     let (mut pt, mut ct, mut ps, mut cs) = (Vec::new(), Vec::new(), 0usize, 0usize);
     let options = PrioritisedOptions::default();
     for (start, goal) in &qs {

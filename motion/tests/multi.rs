@@ -264,3 +264,32 @@ fn compare_modes_reports_both_modes_on_the_same_queries() {
         assert_eq!(scene.configuration(r).unwrap(), q.as_slice());
     }
 }
+
+#[test]
+fn exchange_queries_put_each_tool_where_the_next_one_starts() {
+    use motion::multi::{QuerySpace, random_queries};
+    let s = panda_cell(PANDA, 3).unwrap();
+    let ids = ["arm0", "arm1", "arm2"];
+    let qs = random_queries(&s, &ids, 3, 5, QuerySpace::Exchange).unwrap();
+    assert_eq!(
+        qs,
+        random_queries(&s, &ids, 3, 5, QuerySpace::Exchange).unwrap()
+    );
+    let tcp = |id: &str, q: &[f64]| {
+        s.link_pose(id, q, "panda_hand_tcp")
+            .unwrap()
+            .translation
+            .vector
+    };
+    for (start, goal) in &qs {
+        let starts: Vec<&[f64]> = start.iter().map(Vec::as_slice).collect();
+        let goals: Vec<&[f64]> = goal.iter().map(Vec::as_slice).collect();
+        assert!(s.is_valid_together(&ids, &starts).unwrap());
+        assert!(s.is_valid_together(&ids, &goals).unwrap());
+        for i in 0..3 {
+            let next = (i + 1) % 3;
+            let d = (tcp(ids[i], &goal[i]) - tcp(ids[next], &start[next])).norm();
+            assert!(d < 1e-4, "arm {i}: {d} m from arm {next}'s start");
+        }
+    }
+}

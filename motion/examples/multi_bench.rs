@@ -1,0 +1,87 @@
+//! Centralised against prioritised multi-arm planning in the Panda cell
+//! ([`motion::multi::panda_cell`]: 2-4 Pandas around a shared round table, neighbouring bases
+//! 1.0 m apart, facing the centre) on seeded random start/goal queries
+//! ([`motion::multi::compare_modes`]); prints one JSON line per arm count and mode:
+//!
+//! ```text
+//! cargo run --release -p motion --example multi_bench -- --arms 2,3,4 --queries 20 --seed 1
+//! {"scene":"panda_cell","arms":2,"mode":"prioritised","queries":20,"success_rate":..,"median_ms":..}
+//! {"scene":"panda_cell","arms":2,"mode":"centralised","queries":20,"success_rate":..,"median_ms":..}
+//! ...
+//! ```
+//!
+//! `--time-limit` is the budget of each solve: a prioritised query makes one solve per arm (more
+//! with retreats), a centralised one a single solve over the composite space.
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use clap::Parser;
+use motion::PlannerConfig;
+use motion::multi::{QuerySpace, compare_modes_in, panda_cell};
+
+const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+
+#[derive(Debug, Parser)]
+#[command(about = "Compare centralised and prioritised multi-arm planning; JSON lines")]
+struct Args {
+    /// Arm counts to run, comma separated (1 to 8).
+    #[arg(long, value_delimiter = ',', default_value = "2,3,4")]
+    arms: Vec<usize>,
+    /// Random queries per arm count.
+    #[arg(long, default_value_t = 20)]
+    queries: usize,
+    /// Seed of the queries and of the planners.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// OMPL planner class name.
+    #[arg(long, default_value = "RRTConnect")]
+    planner: String,
+    /// Where the queries are: `shared` (each tool over the shared table) or `exchange` (each
+    /// arm's goal where the next arm's tool starts).
+    #[arg(long, default_value = "shared")]
+    queries_in: String,
+    /// Seconds per solve.
+    #[arg(long, default_value_t = 2.0)]
+    time_limit: f64,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let mut config = PlannerConfig::new(&args.planner);
+    config.time_limit = args.time_limit;
+    config.seed = args.seed;
+    let space = match args.queries_in.as_str() {
+        "shared" => QuerySpace::Shared,
+        "exchange" => QuerySpace::Exchange,
+        "anywhere" => QuerySpace::Anywhere,
+        other => {
+            eprintln!(
+                "multi_bench: --queries-in: expected shared, exchange or anywhere, not '{other}'"
+            );
+            return ExitCode::from(2);
+        }
+    };
+    let scene_name = format!("panda_cell_{}", args.queries_in);
+    for &arms in &args.arms {
+        let run = || -> Result<(), motion::scene::SceneError> {
+            let mut scene = Arc::new(panda_cell(PANDA, arms)?);
+            let ids: Vec<String> = scene.robot_ids().map(str::to_owned).collect();
+            let ids: Vec<&str> = ids.iter().map(String::as_str).collect();
+            for report in
+                compare_modes_in(&mut scene, &ids, args.queries, args.seed, space, &config)?
+            {
+                let mode = serde_json::to_value(report.mode).expect("a mode serialises");
+                println!(
+                    "{{\"scene\":\"{scene_name}\",\"arms\":{},\"mode\":{mode},\"queries\":{},\"success_rate\":{:?},\"median_ms\":{:.3}}}",
+                    report.arms, report.queries, report.success_rate, report.median_ms
+                );
+            }
+            Ok(())
+        };
+        if let Err(e) = run() {
+            eprintln!("multi_bench: {arms} arms: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    ExitCode::SUCCESS
+}
