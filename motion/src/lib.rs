@@ -14,6 +14,8 @@
 //! - `AStarGrid` ([`astar`]): a deterministic, resolution-complete A* over a joint lattice,
 //!   chosen by the same configuration (`name = "AStarGrid"`, params `step`, `connectivity`, ...)
 //!   through the same [`Planner`].
+//! - [`timing`]: time parametrisation of a path from velocity and acceleration limits
+//!   (synchronised rest-to-rest trapezoids per segment, the thesis's Δ) into `[{t, q}]`.
 //! - [`planner_names`], [`describe_planner`]: what OMPL offers, read from OMPL at run time, and
 //!   `AStarGrid`.
 //!
@@ -36,6 +38,7 @@ mod planner;
 mod registry;
 pub mod scene;
 pub mod synthetic;
+pub mod timing;
 
 pub use config::{CostConvergence, Objective, ParamValue, PlannerConfig, Termination};
 pub use error::{MotionError, ShimStatus};
