@@ -1,5 +1,5 @@
 //! Durative problems that *require* concurrency (a match-cellar-like domain written for these
-//! tests, `tests/fixtures/matchcellar/`): the compressed sequential task has no plan, the
+//! tests, `tests/fixtures/matchcellar/`, and unified-planning's matchcellar test problem): the compressed sequential task has no plan, the
 //! snap-action planner finds timed plans, the independent timed-plan validator accepts them
 //! and rejects broken variants (an `over all` condition violated, a wrong duration, one hand
 //! used twice at once, a goal not reached).
@@ -127,6 +127,24 @@ fn the_validator_rejects_broken_timed_plans() {
         .retain(|s| s.step.args.first().map(String::as_str) != Some("f3"));
     let r = invalid_reason(validate_schedule(&d, &p, &short, eps).unwrap());
     assert!(r.contains("goal"), "{r}");
+}
+
+#[test]
+fn unified_planning_matchcellar_with_bounded_durations() {
+    // the IPC-style matchcellar of unified-planning's test data writes a fixed duration as
+    // `(and (>= ?duration 4) (<= ?duration 4))`
+    let (d, p, t) = load("matchcellar-up/domain.pddl", "matchcellar-up/problem.pddl");
+    assert!(requires_concurrency(&t));
+    let opts = ScheduleOptions::for_task(&t);
+    let TemporalOutcome::Solved(sch) =
+        plan_concurrent(&t, &opts, &Limits::default(), &mut SearchStats::default()).unwrap()
+    else {
+        panic!("no timed plan")
+    };
+    let v = validate_schedule(&d, &p, &sch, opts.epsilon).unwrap();
+    assert!(v.is_valid(), "{v}\n{sch}");
+    // three sequential 4 s mends (one hand), the last match burning past the last one
+    assert!((sch.makespan - 12.004).abs() < 1e-9, "{sch}");
 }
 
 #[test]

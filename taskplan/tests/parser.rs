@@ -99,6 +99,21 @@ fn missing_paren_and_bad_sections() {
     );
     assert!(e.expected.contains("duration inequalities"), "{e}");
     assert_eq!((e.line, e.col), (1, 65));
+    // the bounds form with different bounds is an inequality too; equal bounds are fixed
+    let e = derr(
+        "(define (domain x) (:durative-action a :parameters ()\n  :duration (and (>= ?duration 3) (<= ?duration 4)) :condition () :effect ()))",
+    );
+    assert!(e.expected.contains("duration inequalities"), "{e}");
+    assert_eq!((e.line, e.col), (2, 13));
+    let d = parse_domain(
+        "d.pddl",
+        "(define (domain x) (:durative-action a :parameters () :duration (and (>= ?duration 4) (<= ?duration 4)) :condition () :effect ()))",
+    )
+    .unwrap();
+    assert_eq!(
+        d.durative_actions[0].duration,
+        taskplan::pddl::NumExpr::Const(4.0)
+    );
     let e = derr(
         "(define (domain x) (:durative-action a :parameters () :duration (= ?duration 3) :condition (p) :effect ()))",
     );

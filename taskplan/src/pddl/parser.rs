@@ -254,6 +254,53 @@ impl P<'_> {
         })
     }
 
+    /// A fixed duration: `(= ?duration N)`, or the bounds form `(and (>= ?duration N) (<=
+    /// ?duration N))` with equal bounds (as some IPC/UP domains write it). Different bounds
+    /// are a duration inequality, which is not supported.
+    fn duration(&self, v: &SExpr) -> Result<NumExpr, ParseError> {
+        const EXPECTED: &str = "`(= ?duration N)`";
+        let (d, dp, dend) = self.list(v, EXPECTED)?;
+        let h = self.head(d, dp, EXPECTED)?;
+        if h == "and" && d.len() > 1 {
+            let (mut lo, mut hi) = (None, None);
+            for c in &d[1..] {
+                let (ci, cp, cend) = self.list(c, "`(>= ?duration N)` or `(<= ?duration N)`")?;
+                let op = self.head(ci, cp, "`>=`, `<=` or `=`")?;
+                let dv = self.arg(ci, 1, cend, "`?duration`")?;
+                if !matches!(dv, SExpr::Atom(s, _) if s == "?duration") {
+                    return Err(self.unexpected(dv, "`?duration`"));
+                }
+                let x = self.num_expr(self.arg(ci, 2, cend, "a duration")?)?;
+                match op {
+                    ">=" => lo = Some(x),
+                    "<=" => hi = Some(x),
+                    "=" => (lo, hi) = (Some(x.clone()), Some(x)),
+                    _ => return Err(self.err(cp, "`>=`, `<=` or `=`", format!("`{op}`"))),
+                }
+            }
+            return match (lo, hi) {
+                (Some(l), Some(u)) if l == u => Ok(l),
+                _ => Err(self.err(
+                    dp,
+                    "a fixed duration (`(= ?duration N)`, or equal `>=`/`<=` bounds; duration inequalities are not supported)",
+                    "different or missing bounds",
+                )),
+            };
+        }
+        if h != "=" {
+            return Err(self.err(
+                dp,
+                "`(= ?duration N)` (duration inequalities are not supported)",
+                format!("`{h}`"),
+            ));
+        }
+        let dv = self.arg(d, 1, dend, "`?duration`")?;
+        if !matches!(dv, SExpr::Atom(s, _) if s == "?duration") {
+            return Err(self.unexpected(dv, "`?duration`"));
+        }
+        self.num_expr(self.arg(d, 2, dend, "a duration")?)
+    }
+
     fn num_expr(&self, e: &SExpr) -> Result<NumExpr, ParseError> {
         match e {
             SExpr::Atom(s, p) => s
@@ -455,20 +502,7 @@ impl P<'_> {
                     a.params = self.typed_list(self.list(v, "a parameter list")?.0, true)?
                 }
                 ":duration" => {
-                    let (d, dp, dend) = self.list(v, "`(= ?duration N)`")?;
-                    let h = self.head(d, dp, "`(= ?duration N)`")?;
-                    if h != "=" {
-                        return Err(self.err(
-                            dp,
-                            "`(= ?duration N)` (duration inequalities are not supported)",
-                            format!("`{h}`"),
-                        ));
-                    }
-                    let dv = self.arg(d, 1, dend, "`?duration`")?;
-                    if !matches!(dv, SExpr::Atom(s, _) if s == "?duration") {
-                        return Err(self.unexpected(dv, "`?duration`"));
-                    }
-                    a.duration = self.num_expr(self.arg(d, 2, dend, "a duration")?)?;
+                    a.duration = self.duration(v)?;
                     has_duration = true;
                 }
                 ":condition" => {
