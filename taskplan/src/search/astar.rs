@@ -2,12 +2,11 @@
 //! search (f = h), the latter optionally with a second open list for preferred operators that is
 //! alternated with the main one (Fast Downward's dual queue).
 
+use super::open::AlternatingOpen;
 use super::space::{SearchSpace, StateId};
 use super::{Limits, Search, SearchOutcome, SearchStats, exhausted};
 use crate::heuristic::Heuristic;
 use crate::task::{Cost, Task};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// Eager best-first search with f = g_weight·g + h_weight·h.
 #[derive(Debug, Clone)]
@@ -53,7 +52,8 @@ impl BestFirst {
     }
 }
 
-type Key = Reverse<(Cost, Cost, u64, StateId)>;
+/// Open-list entry: (f, h, insertion counter, state).
+type Key = (Cost, Cost, u64, StateId);
 
 impl Search for BestFirst {
     fn name(&self) -> &'static str {
@@ -68,7 +68,7 @@ impl Search for BestFirst {
     ) -> SearchOutcome {
         let mut space = SearchSpace::new(task.num_facts());
         let mut hval: Vec<Cost> = Vec::new();
-        let mut open: [BinaryHeap<Key>; 2] = [BinaryHeap::new(), BinaryHeap::new()];
+        let mut open: AlternatingOpen<Key> = AlternatingOpen::new(self.preferred);
         let mut counter = 0u64;
         let (root, _) = space.insert(&task.init, None, None, 0);
         stats.evaluated += 1;
@@ -79,10 +79,8 @@ impl Search for BestFirst {
             );
         };
         hval.push(h0);
-        open[0].push(Reverse((self.h_weight * h0, h0, 0, root)));
+        open.push((self.h_weight * h0, h0, 0, root), false);
         let mut succ = Vec::new();
-        // Fast Downward's alternation with boosting (see `LazyGbfs`).
-        let mut prio = [0i64; 2];
         let mut best_h = h0;
         let mut pref_mask: Vec<bool> = vec![false; task.operators.len()];
         loop {
@@ -90,16 +88,9 @@ impl Search for BestFirst {
                 stats.states = space.len() as u64;
                 return o;
             }
-            let q = usize::from(
-                self.preferred && !open[1].is_empty() && (prio[1] < prio[0] || open[0].is_empty()),
-            );
-            prio[q] += 1;
-            let Some(Reverse((f, _, _, id))) = open[q].pop() else {
-                if open[1 - q].is_empty() {
-                    stats.states = space.len() as u64;
-                    return exhausted(stats);
-                }
-                continue;
+            let Some((f, _, _, id)) = open.pop() else {
+                stats.states = space.len() as u64;
+                return exhausted(stats);
             };
             let g = space.g[id as usize];
             if space.closed[id as usize] {
@@ -139,14 +130,11 @@ impl Search for BestFirst {
                     };
                     if hv < best_h {
                         best_h = hv;
-                        prio[1] -= super::gbfs::BOOST;
+                        open.boost();
                     }
                     counter += 1;
-                    let key = Reverse((self.g_weight * ng + self.h_weight * hv, hv, counter, sid));
-                    if self.preferred && pref_mask[o] {
-                        open[1].push(key);
-                    }
-                    open[0].push(key);
+                    let key = (self.g_weight * ng + self.h_weight * hv, hv, counter, sid);
+                    open.push(key, pref_mask[o]);
                 } else if self.reopen
                     && ng < space.g[sid as usize]
                     && hval[sid as usize] != Cost::MAX
@@ -157,12 +145,10 @@ impl Search for BestFirst {
                     space.closed[sid as usize] = false;
                     counter += 1;
                     let hv = hval[sid as usize];
-                    open[0].push(Reverse((
-                        self.g_weight * ng + self.h_weight * hv,
-                        hv,
-                        counter,
-                        sid,
-                    )));
+                    open.push(
+                        (self.g_weight * ng + self.h_weight * hv, hv, counter, sid),
+                        false,
+                    );
                 }
             }
             if self.preferred {

@@ -3,18 +3,14 @@
 //! operators, successors reached by them also go to a second open list that alternates with the
 //! main one.
 
+use super::open::AlternatingOpen;
 use super::space::SearchSpace;
 use super::{Limits, Search, SearchOutcome, SearchStats, exhausted};
 use crate::heuristic::Heuristic;
 use crate::task::{Cost, Task};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// Open-list entry: (h of parent, insertion counter, parent id, operator).
-type Entry = Reverse<(Cost, u64, u32, u32)>;
-
-/// Priority boost of the preferred queue on progress (Fast Downward's default).
-pub(crate) const BOOST: i64 = 1000;
+type Entry = (Cost, u64, u32, u32);
 
 /// Lazy GBFS.
 #[derive(Debug, Clone)]
@@ -41,14 +37,10 @@ impl Search for LazyGbfs {
         stats: &mut SearchStats,
     ) -> SearchOutcome {
         let mut space = SearchSpace::new(task.num_facts());
-        // (h of parent, insertion counter, parent id, operator)
-        let mut open: [BinaryHeap<Entry>; 2] = [BinaryHeap::new(), BinaryHeap::new()];
+        let mut open: AlternatingOpen<Entry> = AlternatingOpen::new(self.preferred);
         let mut counter = 0u64;
         let mut succ = Vec::new();
         let mut pref = vec![false; task.operators.len()];
-        // Fast Downward's alternation with boosting: the queue with the lowest priority is
-        // used next; each progress (a new best h) boosts the preferred queue by 1000.
-        let mut prio = [0i64; 2];
         let mut best_h = Cost::MAX;
         let (root, _) = space.insert(&task.init, None, None, 0);
         let mut current = Some((root, task.init.clone()));
@@ -62,7 +54,7 @@ impl Search for LazyGbfs {
                     if let Some(hv) = h.estimate(&s) {
                         if hv < best_h {
                             best_h = hv;
-                            prio[1] -= BOOST;
+                            open.boost();
                         }
                         if task.is_goal(&s) {
                             stats.states = space.len() as u64;
@@ -82,11 +74,7 @@ impl Search for LazyGbfs {
                         for &o in &succ {
                             counter += 1;
                             stats.generated += 1;
-                            let e = Reverse((hv, counter, id, o as u32));
-                            if self.preferred && pref[o] {
-                                open[1].push(e);
-                            }
-                            open[0].push(e);
+                            open.push((hv, counter, id, o as u32), pref[o]);
                         }
                         if self.preferred {
                             for &p in h.preferred() {
@@ -98,16 +86,9 @@ impl Search for LazyGbfs {
                     }
                 }
             }
-            let q = usize::from(
-                self.preferred && !open[1].is_empty() && (prio[1] < prio[0] || open[0].is_empty()),
-            );
-            prio[q] += 1;
-            let Some(Reverse((_, _, pid, o))) = open[q].pop() else {
-                if open[1 - q].is_empty() {
-                    stats.states = space.len() as u64;
-                    return exhausted(stats);
-                }
-                continue;
+            let Some((_, _, pid, o)) = open.pop() else {
+                stats.states = space.len() as u64;
+                return exhausted(stats);
             };
             let ps = space.state(pid);
             let t = task.apply(o as usize, &ps);

@@ -3,6 +3,7 @@
 mod astar;
 mod ehc;
 mod gbfs;
+mod open;
 pub mod space;
 
 pub use astar::BestFirst;
