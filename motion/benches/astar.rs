@@ -54,7 +54,7 @@ fn configs() -> Vec<(&'static str, PlannerConfig)> {
         }),
         ("AStarGrid_step0.1_full", lattice(0.1, "full")),
         ("AStarGrid_step0.1_2n", lattice(0.1, "2n")),
-        ("AStarGrid_step0.05_full", lattice(0.05, "full")),
+        ("AStarGrid_step0.2_full", lattice(0.2, "full")),
         ("AStarGrid_step0.1_full+simplify", {
             let mut c = lattice(0.1, "full");
             c.simplify = true;
@@ -66,14 +66,16 @@ fn configs() -> Vec<(&'static str, PlannerConfig)> {
 fn planar3(c: &mut Criterion) {
     let scene = scene();
     let mut group = c.benchmark_group("planar3_post");
-    group.sample_size(20);
+    group.sample_size(10);
     for (label, config) in configs() {
         let s = plan_joint_motion(&scene, "arm", &START, &GOAL, &config).expect("plans");
-        let path = s.outcome.exact_path().expect("an exact path");
+        let (states, length) = s
+            .outcome
+            .exact_path()
+            .map_or((0, f64::NAN), |p| (p.len(), p.length()));
         eprintln!(
-            "{label}: {} states, length {:.3}, {} state checks, {} edge checks, {} expansions",
-            path.len(),
-            path.length(),
+            "{label}: {}, {states} states, length {length:.3}, {} state checks, {} edge checks, {} expansions",
+            s.outcome.name(),
             s.stats.state_checks,
             s.stats.motion_checks,
             s.stats.expansions

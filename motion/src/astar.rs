@@ -16,6 +16,13 @@
 //! tested every `resolution * extent` (OMPL's `DiscreteMotionValidator` rule, `resolution`
 //! from [`PlannerConfig::resolution`], default 0.01 of the space's diagonal).
 //!
+//! Checks are lazy: a node's state and the edge from its parent are tested when the node is
+//! popped as the best open node, not when it is first reached, so nodes and edges A* never
+//! needs are never checked. A blocked edge only raises the node's cost: its cheapest closed
+//! neighbour with a free edge becomes its parent and it goes back into the open list, so the
+//! result is the same as checking every edge at once (the tests compare it with a Dijkstra
+//! that does).
+//!
 //! # The goal
 //!
 //! - [`crate::Goal::State`] / [`crate::Goal::States`]: a goal state `g` is reached by one
@@ -508,6 +515,8 @@ struct Graph {
     /// The heuristic, NaN until computed.
     h: Vec<f64>,
     parent: Vec<u32>,
+    /// The edge from the parent has been checked (edges are checked lazily, on expansion).
+    verified: Vec<bool>,
     closed: Vec<bool>,
     validity: Vec<Validity>,
     table: HashTable<u32>,
@@ -521,6 +530,7 @@ impl Graph {
             g: Vec::new(),
             h: Vec::new(),
             parent: Vec::new(),
+            verified: Vec::new(),
             closed: Vec::new(),
             validity: Vec::new(),
             table: HashTable::new(),
@@ -530,6 +540,16 @@ impl Graph {
     fn coords(&self, i: u32) -> &[i32] {
         let i = i as usize * self.dim;
         &self.coords[i..i + self.dim]
+    }
+
+    fn find(&self, k: &[i32]) -> Option<u32> {
+        let dim = self.dim;
+        let coords = &self.coords;
+        self.table
+            .find(hash_coords(k), |&i| {
+                &coords[i as usize * dim..(i as usize + 1) * dim] == k
+            })
+            .copied()
     }
 
     fn find_or_insert(&mut self, k: &[i32]) -> u32 {
@@ -545,6 +565,7 @@ impl Graph {
         self.g.push(f64::INFINITY);
         self.h.push(f64::NAN);
         self.parent.push(u32::MAX);
+        self.verified.push(false);
         self.closed.push(false);
         self.validity.push(Validity::Unknown);
         let coords = &self.coords;
@@ -610,6 +631,15 @@ impl Search<'_> {
     fn point(&self, k: &[i32], q: &mut [f64]) {
         for ((v, s), k) in q.iter_mut().zip(self.start).zip(k) {
             *v = s + self.params.step * f64::from(*k);
+        }
+    }
+
+    /// The state of node `u` (the start exactly for node 0).
+    fn point_of(&self, u: u32, q: &mut [f64]) {
+        if u == 0 {
+            q.copy_from_slice(self.start);
+        } else {
+            self.point(self.graph.coords(u), q);
         }
     }
 
@@ -729,6 +759,7 @@ impl Search<'_> {
         let mut goal_g = vec![f64::INFINITY; goals.len()];
         let mut goal_parent = vec![u32::MAX; goals.len()];
         let mut qu = vec![0.0; dim];
+        let mut qp = vec![0.0; dim];
         let mut qv = vec![0.0; dim];
         let mut kv = vec![0i32; dim];
 
@@ -745,7 +776,9 @@ impl Search<'_> {
                 return Ok(Found::Path(states));
             }
             let u = e.id as usize;
-            if self.graph.closed[u] || e.g > self.graph.g[u] {
+            // Only the entry pushed with the node's current cost is live (a repaired node may
+            // have no cost at all until a neighbour is closed).
+            if self.graph.closed[u] || e.g != self.graph.g[u] {
                 continue;
             }
             if self.expansions >= limit
@@ -753,16 +786,70 @@ impl Search<'_> {
             {
                 return Ok(Found::Outcome(PlanOutcome::Timeout));
             }
+            let mut q = std::mem::take(&mut qu);
+            self.point_of(e.id, &mut q);
+            qu = q;
+            if self.graph.validity[u] == Validity::Unknown {
+                // Lazy state evaluation too: a node is tested when it is first popped.
+                if checker.state(&qu)? {
+                    self.graph.validity[u] = Validity::Valid;
+                } else {
+                    self.graph.validity[u] = Validity::Invalid;
+                    self.graph.g[u] = f64::INFINITY;
+                    continue;
+                }
+            }
+            if u != 0 && !self.graph.verified[u] {
+                // Lazy edge evaluation: the edge from the parent is checked only now that the
+                // node is the best open one. If it is blocked, the node's best closed
+                // neighbour with a free edge becomes its parent (edges to it are tried in
+                // order of cost), and it goes back into the open list at that cost; with
+                // none, it waits for a neighbour closed later. Blocked edges only raise
+                // costs, so the search stays A* on the same graph.
+                let p = self.graph.parent[u];
+                let mut q = std::mem::take(&mut qp);
+                self.point_of(p, &mut q);
+                qp = q;
+                if checker.edge(&qp, &qu)? {
+                    self.graph.verified[u] = true;
+                } else {
+                    let mut candidates: Vec<(f64, u32)> = Vec::new();
+                    for (o, len) in offsets.chunks_exact(dim).zip(&lengths) {
+                        for ((x, a), b) in kv.iter_mut().zip(self.graph.coords(e.id)).zip(o) {
+                            *x = a + b;
+                        }
+                        if let Some(w) = self.graph.find(&kv)
+                            && w != p
+                            && self.graph.closed[w as usize]
+                        {
+                            candidates.push((self.graph.g[w as usize] + len, w));
+                        }
+                    }
+                    candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    self.graph.g[u] = f64::INFINITY;
+                    self.graph.parent[u] = u32::MAX;
+                    for (c, w) in candidates {
+                        let mut q = std::mem::take(&mut qp);
+                        self.point_of(w, &mut q);
+                        qp = q;
+                        if checker.edge(&qp, &qu)? {
+                            self.graph.g[u] = c;
+                            self.graph.parent[u] = w;
+                            self.graph.verified[u] = true;
+                            self.heap.push(Entry {
+                                f: c + self.graph.h[u],
+                                g: c,
+                                id: e.id,
+                            });
+                            break;
+                        }
+                    }
+                    continue;
+                }
+            }
             self.graph.closed[u] = true;
             self.expansions += 1;
             let gu = self.graph.g[u];
-            if u == 0 {
-                qu.copy_from_slice(self.start);
-            } else {
-                let mut q = std::mem::take(&mut qu);
-                self.point(self.graph.coords(e.id), &mut q);
-                qu = q;
-            }
 
             match goal {
                 LatticeGoal::Region {
@@ -816,22 +903,7 @@ impl Search<'_> {
                 if c >= self.graph.g[v] {
                     continue;
                 }
-                match self.graph.validity[v] {
-                    Validity::Invalid => continue,
-                    Validity::Valid => {}
-                    Validity::Unknown => {
-                        let ok = checker.state(&qv)?;
-                        self.graph.validity[v] = if ok {
-                            Validity::Valid
-                        } else {
-                            Validity::Invalid
-                        };
-                        if !ok {
-                            continue;
-                        }
-                    }
-                }
-                if !checker.edge(&qu, &qv)? {
+                if self.graph.validity[v] == Validity::Invalid {
                     continue;
                 }
                 let mut h = self.graph.h[v];
@@ -844,6 +916,7 @@ impl Search<'_> {
                 }
                 self.graph.g[v] = c;
                 self.graph.parent[v] = e.id;
+                self.graph.verified[v] = false;
                 self.heap.push(Entry {
                     f: c + h,
                     g: c,

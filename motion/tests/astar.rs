@@ -784,6 +784,7 @@ fn the_scene_plans_a_planar_3_link_arm_with_astargrid() {
     let path = exact(&s);
     assert_eq!(path.state(0), start);
     assert_eq!(path.state(path.len() - 1), goal);
+    eprintln!("{:?}, {} states", s.stats, path.len());
     assert!(
         s.stats.motion_checks > 0,
         "the scene's whole-edge check is used"
