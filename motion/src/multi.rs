@@ -222,25 +222,6 @@ fn plan_ignoring(
     Ok(planner.solve()?)
 }
 
-/// Whether robot `r` moving along `path` stays clear of robot `k` standing at `qk` (and is
-/// valid with the robots `ignored` left out), at the scene's edge resolution.
-fn path_clear_of(
-    scene: &Scene,
-    r: usize,
-    path: &Path,
-    k: usize,
-    qk: &[f64],
-    ignored: &[usize],
-) -> bool {
-    let res = scene.edge_resolution();
-    let ok = |q: &[f64]| scene.group_valid(&[(r, q), (k, qk)], ignored);
-    ok(path.state(0))
-        && path
-            .states()
-            .zip(path.states().skip(1))
-            .all(|(a, b)| check_edge(a, b, res, ok) == MotionCheck::Valid)
-}
-
 /// Whether `path` of robot `r` is valid in the scene as it stands, at its edge resolution.
 fn path_valid(scene: &Scene, r: usize, path: &Path) -> bool {
     let res = scene.edge_resolution();
@@ -446,13 +427,15 @@ impl Prioritised<'_> {
             .collect();
         let mark = self.motions.len();
         let mut ok = true;
-        for (n, &k) in blockers.iter().enumerate() {
-            let standing: Vec<usize> = blockers[n + 1..].to_vec();
+        for &k in blockers {
             let qk = self.scene.configuration_index(k).to_vec();
-            if path_clear_of(self.scene, r, &path, k, &qk, &standing) {
+            if self
+                .scene
+                .path_clear_of_robot(r, &path, k, &qk, self.scene.edge_resolution())
+            {
                 continue;
             }
-            match self.retreat(i, r, &path, k, &standing)? {
+            match self.retreat(i, r, &path, k)? {
                 Some(retreat) => self.push(k, MotionKind::Retreat, i, retreat)?,
                 None => {
                     ok = false;
@@ -483,16 +466,17 @@ impl Prioritised<'_> {
         Ok(false)
     }
 
-    /// A retreat of robot `k`: candidates sampled around its configuration at growing radius,
-    /// valid where it stands (the mover at its start), clear of the mover's `path`, ranked by
-    /// how little they move; the best ones planned to until one succeeds.
+    /// A retreat of robot `k`: candidates sampled around its configuration at growing radius
+    /// and ranked by how little they move; in that order, the first ones that are valid where
+    /// they stand (the mover at its start, the other arms where they are) and clear of the
+    /// mover's `path` (robot against robot, at the edge resolution) are planned to until one
+    /// succeeds.
     fn retreat(
         &self,
         i: usize,
         r: usize,
         path: &Path,
         k: usize,
-        standing: &[usize],
     ) -> Result<Option<Path>, SceneError> {
         let scene = &**self.scene;
         let current = scene.configuration_index(k).to_vec();
@@ -508,17 +492,19 @@ impl Prioritised<'_> {
                 .zip(bounds)
                 .map(|(&c, &(lo, hi))| (c + rng.random_range(-radius..=radius)).clamp(lo, hi))
                 .collect();
-            if scene.is_valid_index(k, &q) {
-                cands.push((sq_dist(&q, &current), q));
-            }
+            cands.push((sq_dist(&q, &current), q));
         }
+        // Least motion first; validity and the path test only for the candidates reached.
         cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let resolution = scene.edge_resolution();
         let mut tries = 0;
         for (_, q) in cands {
             if tries >= self.options.retreat_tries {
                 break;
             }
-            if !path_clear_of(scene, r, path, k, &q, standing) {
+            if !scene.is_valid_index(k, &q)
+                || !scene.path_clear_of_robot(r, path, k, &q, resolution)
+            {
                 continue;
             }
             tries += 1;

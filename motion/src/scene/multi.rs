@@ -189,6 +189,70 @@ impl Scene {
         self.group_valid(&moving, &[])
     }
 
+    /// Robot `r`'s bodies (link shapes, then held objects) posed at `q`; `posed` keeps the
+    /// link frames and boxes.
+    fn posed_bodies(&self, r: usize, q: &[f64], posed: &mut Posed) -> Vec<Posee<'_>> {
+        let rb = &self.robots[r];
+        rb.pose(q, posed);
+        let mut v: Vec<Posee<'_>> = rb
+            .shapes
+            .iter()
+            .zip(&posed.shapes)
+            .map(|(s, (iso, aabb))| Posee {
+                key: Key::Link(r as u32, s.link as u32),
+                shape: s.shape.as_ref(),
+                iso: *iso,
+                aabb: *aabb,
+            })
+            .collect();
+        for (o, obj) in self.objects.iter().enumerate() {
+            if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
+                let iso = rb.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
+                v.push(Posee {
+                    key: Key::Object(o as u32),
+                    shape: obj.shape.as_ref(),
+                    iso,
+                    aabb: obj.shape.compute_aabb(&iso),
+                });
+            }
+        }
+        v
+    }
+
+    /// Whether robot `r` moving along the straight edges of `path` (states `path[i]`, checked
+    /// at `resolution`) stays clear of robot `k` standing at `qk` — only the pairs between the
+    /// two robots (and what they hold), with the safety margin; each robot's own validity is
+    /// the caller's business.
+    pub(crate) fn path_clear_of_robot(
+        &self,
+        r: usize,
+        path: &crate::Path,
+        k: usize,
+        qk: &[f64],
+        resolution: f64,
+    ) -> bool {
+        let margin = self.margin;
+        let mut posed = Posed::default();
+        let other = self.posed_bodies(k, qk, &mut posed);
+        let mut bound = Aabb::new_invalid();
+        for b in &other {
+            bound.merge(&b.aabb);
+        }
+        let bound = bound.loosened(margin);
+        let mut mine = Posed::default();
+        let mut clear = |q: &[f64]| {
+            let v = self.posed_bodies(r, q, &mut mine);
+            v.iter().all(|a| {
+                !a.aabb.intersects(&bound) || !other.iter().any(|b| a.hits(self, b, margin))
+            })
+        };
+        clear(path.state(0))
+            && path
+                .states()
+                .zip(path.states().skip(1))
+                .all(|(a, b)| check_edge(a, b, resolution, &mut clear) == MotionCheck::Valid)
+    }
+
     /// The collision pass: robots `moving` posed at their joint vectors (lengths checked by the
     /// caller), the robots in `ignored` left out, every other robot at its current
     /// configuration.
@@ -205,29 +269,7 @@ impl Scene {
         let mut posed = Posed::default();
         for &(r, q) in moving {
             let rb = &self.robots[r];
-            rb.pose(q, &mut posed);
-            let mut v: Vec<Posee<'_>> = rb
-                .shapes
-                .iter()
-                .zip(&posed.shapes)
-                .map(|(s, (iso, aabb))| Posee {
-                    key: Key::Link(r as u32, s.link as u32),
-                    shape: s.shape.as_ref(),
-                    iso: *iso,
-                    aabb: *aabb,
-                })
-                .collect();
-            for (o, obj) in self.objects.iter().enumerate() {
-                if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
-                    let iso = rb.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
-                    v.push(Posee {
-                        key: Key::Object(o as u32),
-                        shape: obj.shape.as_ref(),
-                        iso,
-                        aabb: obj.shape.compute_aabb(&iso),
-                    });
-                }
-            }
+            let v = self.posed_bodies(r, q, &mut posed);
             // Self-collision: the precomputed pairs (already filtered by the matrix), link
             // boxes first; then held objects against the robot and each other.
             for pair in &rb.self_pairs {
@@ -507,5 +549,50 @@ mod tests {
             MotionCheck::Valid
         );
         assert!(s.is_valid_together(&["a", "a"], &[&ready, &ready]).is_err());
+    }
+
+    #[test]
+    fn a_path_is_clear_of_a_robot_turned_away_and_not_of_one_reaching_into_it() {
+        let s = two_pandas();
+        let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let reach = [0.0, 1.0, 0.0, -0.8, 0.0, 1.8, 0.785];
+        let forward = [0.0, 0.4, 0.0, -1.8, 0.0, 2.2, 0.785];
+        let away = [2.8, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let path =
+            crate::Path::from_flat(7, ready.iter().chain(&forward).copied().collect()).unwrap();
+        assert!(!s.path_clear_of_robot(0, &path, 1, &reach, 0.02));
+        assert!(s.path_clear_of_robot(0, &path, 1, &away, 0.02));
+        // The answer agrees with posing both robots together along the path.
+        let mut compared = 0;
+        for b in [reach, away, ready] {
+            let together = (0..=100).all(|i| {
+                let t = i as f64 / 100.0;
+                let q: Vec<f64> = ready
+                    .iter()
+                    .zip(&forward)
+                    .map(|(x, y)| x + t * (y - x))
+                    .collect();
+                s.is_valid_together(&["a", "b"], &[&q, &b]).unwrap()
+            });
+            let each_alone = s.is_valid_ignoring("b", &b, &["a"]).unwrap()
+                && (0..=100).all(|i| {
+                    let t = i as f64 / 100.0;
+                    let q: Vec<f64> = ready
+                        .iter()
+                        .zip(&forward)
+                        .map(|(x, y)| x + t * (y - x))
+                        .collect();
+                    s.is_valid_ignoring("a", &q, &["b"]).unwrap()
+                });
+            if each_alone {
+                assert_eq!(
+                    s.path_clear_of_robot(0, &path, 1, &b, 0.01),
+                    together,
+                    "{b:?}"
+                );
+                compared += 1;
+            }
+        }
+        assert!(compared >= 2, "{compared}");
     }
 }
