@@ -763,6 +763,7 @@ impl Search<'_> {
         let mut qv = vec![0.0; dim];
         let mut kv = vec![0i32; dim];
 
+        let mut pops: u64 = 0;
         while let Some(e) = self.heap.pop() {
             if e.id & GOAL_BIT != 0 {
                 let k = (e.id & !GOAL_BIT) as usize;
@@ -781,9 +782,8 @@ impl Search<'_> {
             if self.graph.closed[u] || e.g != self.graph.g[u] {
                 continue;
             }
-            if self.expansions >= limit
-                || (self.expansions.is_multiple_of(16) && t0.elapsed() > time_limit)
-            {
+            pops += 1;
+            if self.expansions >= limit || (pops.is_multiple_of(16) && t0.elapsed() > time_limit) {
                 return Ok(Found::Outcome(PlanOutcome::Timeout));
             }
             let mut q = std::mem::take(&mut qu);
