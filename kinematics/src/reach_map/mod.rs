@@ -19,6 +19,13 @@
 //! - **Files.** A compact, versioned, checksummed binary format ([`ReachabilityMap::save`],
 //!   [`ReachabilityMap::load`]; layout in [`ReachabilityMap::to_bytes`]) and JSON
 //!   ([`ReachabilityMap::save_json`], [`ReachabilityMap::load_json`]). Loading checks every field.
+//!
+//! Measured (`examples/reach_map.rs` has the command): the Panda at 5 cm with the default 64
+//! orientations, 47,944 voxels tried, 26,950 reachable, 483 s wall on two busy cores, 2.0 MB
+//! binary (10.3 MB JSON). On the Panda at 20 cm the defaults (4 attempts + 4 neighbour seeds)
+//! solve 14,835 (voxel, orientation) pairs in 8.7 s, against 15,024 with 32 attempts + 16
+//! neighbour seeds in 63 s and 13,378 with 4 attempts and no second pass: scores are lower
+//! bounds, about 1% low; the reachable voxels were the same 415 in all three settings.
 
 mod format;
 
