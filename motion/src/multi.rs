@@ -41,9 +41,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::scene::{
-    Body, Geometry, PoseGoalOptions, Scene, SceneError, check_edge, ik_goals, plan_goal,
-};
+use crate::scene::{Body, Geometry, PoseGoalOptions, Scene, SceneError, check_edge, ik_goals};
 use crate::{Goal, MotionCheck, Path, PlanOutcome, Planner, PlannerConfig, Solution};
 
 /// Where a motion goes: a joint vector, or a world-frame pose of the arm's tool (its chain's
@@ -196,7 +194,10 @@ fn scene_mut(scene: &mut Arc<Scene>) -> Result<&mut Scene, SceneError> {
     Arc::get_mut(scene).ok_or_else(shared_scene)
 }
 
-/// Plans robot `r` from `start` to `goal` with the robots `ignored` left out of the scene.
+/// Plans robot `r` from `start` to `goal` with the robots `ignored` left out of the scene
+/// (none: the whole scene). Validity is the scene's group pass ([`Scene::is_valid_ignoring`],
+/// the same rules as [`Scene::is_valid`], tested equal), the one the centralised planner
+/// uses, so the two modes are compared on the same collision code.
 fn plan_ignoring(
     scene: &Arc<Scene>,
     r: usize,
@@ -205,9 +206,6 @@ fn plan_ignoring(
     ignored: &[usize],
     config: &PlannerConfig,
 ) -> Result<Solution, SceneError> {
-    if ignored.is_empty() {
-        return plan_goal(scene, r, start, goal, config);
-    }
     let bounds = scene.joint_bounds(scene.robot_id(r))?;
     let mut planner = Planner::new(&bounds, config)?;
     let resolution = scene.edge_resolution();
@@ -225,11 +223,12 @@ fn plan_ignoring(
 /// Whether `path` of robot `r` is valid in the scene as it stands, at its edge resolution.
 fn path_valid(scene: &Scene, r: usize, path: &Path) -> bool {
     let res = scene.edge_resolution();
-    scene.is_valid_index(r, path.state(0))
+    let ok = |q: &[f64]| scene.group_valid(&[(r, q)], &[]);
+    ok(path.state(0))
         && path
             .states()
             .zip(path.states().skip(1))
-            .all(|(a, b)| scene.check_motion_index(r, a, b, res) == MotionCheck::Valid)
+            .all(|(a, b)| check_edge(a, b, res, ok) == MotionCheck::Valid)
 }
 
 fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
@@ -335,11 +334,12 @@ impl Prioritised<'_> {
             .collect();
         let mut outcome = "invalid_goal";
         if !free.is_empty() {
-            let sol = plan_goal(
+            let sol = plan_ignoring(
                 self.scene,
                 r,
                 &start,
                 Goal::States(free.clone()),
+                &[],
                 self.config,
             )?;
             if let PlanOutcome::Exact(path) = sol.outcome {
@@ -450,7 +450,7 @@ impl Prioritised<'_> {
             }
             // Cannot happen when the retreats are clear of the path; re-plan to be safe.
             let goal = Goal::State(path.state(path.len() - 1).to_vec());
-            let sol = plan_goal(self.scene, r, start, goal, self.config)?;
+            let sol = plan_ignoring(self.scene, r, start, goal, &[], self.config)?;
             if let PlanOutcome::Exact(p) = sol.outcome {
                 self.push(r, MotionKind::Motion, i, p)?;
                 return Ok(true);
@@ -508,7 +508,7 @@ impl Prioritised<'_> {
                 continue;
             }
             tries += 1;
-            let sol = plan_goal(self.scene, k, &current, Goal::State(q), self.config)?;
+            let sol = plan_ignoring(self.scene, k, &current, Goal::State(q), &[], self.config)?;
             if let PlanOutcome::Exact(p) = sol.outcome {
                 return Ok(Some(p));
             }

@@ -49,7 +49,6 @@ pub use pose::{
 pub use query::Proximity;
 
 pub(crate) use multi::check_edge;
-pub(crate) use plan::plan_goal;
 pub(crate) use pose::ik_goals;
 
 use crate::planner::JointBounds;
