@@ -10,7 +10,8 @@
 //! added over time.
 //!
 //! Durative tasks that *require* concurrency ([`requires_concurrency`]: an action adds at start
-//! what it deletes at end) are planned by the snap-action planner ([`plan_concurrent`]); the
+//! what it deletes at end), and durative tasks whose compressed actions are proved to have no
+//! sequential plan, are planned by the snap-action planner ([`plan_concurrent`]); the
 //! output is then the timed plan alone (`start: (action args) [duration]` lines, then
 //! `; makespan = X`), since no sequential plan exists. `--search`/`--heuristic` do not apply
 //! there (it is greedy best-first on h_FF of the snap task).
@@ -180,6 +181,11 @@ pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
     let info = serde_json::json!({"facts": task.num_facts(), "operators": task.operators.len()});
     let ops = match outcome {
         SearchOutcome::Solved(ops) => ops,
+        // no sequential plan of the compressed actions: a timed plan may still exist with
+        // actions overlapping, which only the snap-action planner can find
+        SearchOutcome::Unsolvable(_) if task.temporal => {
+            return run_concurrent(args, (&d, &p, &task), &limits, (t_parse, t_ground), out);
+        }
         other => {
             let (kind, reason, res) = match other {
                 SearchOutcome::Unsolvable(r) => ("unsolvable", r, Outcome::Unsolvable),

@@ -170,6 +170,26 @@ fn the_snap_planner_also_solves_the_kitchen() {
 }
 
 #[test]
+fn relay_pddl_falls_back_to_the_snap_planner_when_compression_has_no_plan() {
+    let (_, _, t) = load("valve/domain.pddl", "valve/problem.pddl");
+    assert!(!requires_concurrency(&t));
+    let args = taskplan::cli::PddlArgs::parse([
+        common::fixture("valve/domain.pddl").display().to_string(),
+        common::fixture("valve/problem.pddl").display().to_string(),
+        "--validate".to_string(),
+    ])
+    .unwrap();
+    let mut out = Vec::new();
+    let o = taskplan::cli::run(&args, &mut out).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    assert_eq!(o, taskplan::cli::Outcome::Solved, "{text}");
+    assert!(text.contains("0.000: (open-valve) [10.000]"), "{text}");
+    assert!(text.contains("0.001: (fill-tank) [4.000]"), "{text}");
+    assert!(text.contains("; makespan = 10.000"), "{text}");
+    assert!(text.contains("; schedule validated"), "{text}");
+}
+
+#[test]
 fn the_snap_planner_is_deterministic() {
     let (_, _, a) = solve("matchcellar/problem-two-hands.pddl");
     let (_, _, b) = solve("matchcellar/problem-two-hands.pddl");

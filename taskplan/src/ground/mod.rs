@@ -446,6 +446,14 @@ impl Grounder<'_> {
                 .collect();
             del.sort_unstable();
             del.dedup();
+            // the start snap action can happen once its own conditions are reachable: its
+            // adds may be what a concurrent action needs to give this action's end
+            // conditions (a cycle the compressed precondition cannot see)
+            if self.relaxed_ok(&start) {
+                for &a in &sadd {
+                    self.reach(a);
+                }
+            }
             if !self.relaxed_ok(&pre) {
                 self.pending_pre
                     .push((si, b[..s.params.len()].to_vec(), vec![]));
