@@ -375,3 +375,55 @@ proptest! {
         }
     }
 }
+
+/// A path planned in the scene, timed with the URDF's velocity limits: every sampled state lies
+/// on a checked edge, so it is collision-free too.
+#[test]
+fn a_planned_path_timed_with_the_urdf_limits_stays_collision_free() {
+    use motion::PlannerConfig;
+    use motion::scene::{Geometry, Scene, plan_joint_motion};
+    use nalgebra::{Isometry3, Translation3};
+    use std::sync::Arc;
+
+    let urdf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/robots/planar_3link.urdf"
+    );
+    let mut scene = Scene::new();
+    scene
+        .add_robot("arm", urdf, "base_link", "tool", Isometry3::identity())
+        .unwrap();
+    scene
+        .add_obstacle(
+            "post",
+            Geometry::cuboid(0.1, 0.1, 0.5),
+            Isometry3::from_parts(Translation3::new(0.45, 0.0, 0.0), Default::default()),
+        )
+        .unwrap();
+    let scene = Arc::new(scene);
+    let mut config = PlannerConfig::new("AStarGrid").param("step", 0.2);
+    config.simplify = true;
+    let s = plan_joint_motion(
+        &scene,
+        "arm",
+        &[-1.0, 0.3, 0.2],
+        &[1.0, -0.3, -0.2],
+        &config,
+    )
+    .unwrap();
+    let path = s.outcome.exact_path().expect("an exact path");
+    let chain = scene.chain("arm").unwrap();
+    let limits = TimingLimits::from_chain(chain, Acceleration::Uniform(2.0), None).unwrap();
+    let traj = Trajectory::from_path(path, &limits, 1.0).unwrap();
+    assert_eq!(traj.segment_durations().len(), path.len() - 1);
+    let samples = traj.sample(0.02).unwrap();
+    for st in &samples {
+        assert!(
+            scene.is_valid("arm", &st.q).unwrap(),
+            "t = {}: {:?}",
+            st.t,
+            st.q
+        );
+    }
+    check_limits(&samples, &limits);
+}
