@@ -113,8 +113,9 @@ pub enum SequenceFailure {
         /// The requested motion.
         request: usize,
     },
-    /// The goal (every IK solution, for a pose) collides with something no retreat can move:
-    /// the arm itself, an obstacle, an object.
+    /// The goal (every IK solution, for a pose) collides with something no retreat can move
+    /// (the arm itself, an obstacle, an object) or lies outside the joint limits (then
+    /// `pairs` is empty).
     GoalInCollision {
         /// The requested motion.
         request: usize,

@@ -301,23 +301,27 @@ impl Scene {
         // Everything that stands still: free objects, robots outside the group and what they
         // hold; static obstacles through the BVH.
         let in_group = |r: usize| moving.iter().any(|m| m.0 == r) || ignored.contains(&r);
-        let mut around: Vec<Posee<'_>> = Vec::new();
-        for (o, obj) in self.objects.iter().enumerate() {
-            if obj.attached.as_ref().is_some_and(|a| in_group(a.robot)) {
-                continue;
-            }
-            around.push(Posee {
+        // Grouped (the objects; each standing robot), each group behind its bounding box.
+        let mut around: Vec<(Aabb, Vec<Posee<'_>>)> = Vec::new();
+        let objects: Vec<Posee<'_>> = self
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, obj)| !obj.attached.as_ref().is_some_and(|a| in_group(a.robot)))
+            .map(|(o, obj)| Posee {
                 key: Key::Object(o as u32),
                 shape: obj.shape.as_ref(),
                 iso: obj.world.0,
                 aabb: obj.world.1,
-            });
-        }
+            })
+            .collect();
+        around.push((Aabb::new_invalid(), objects));
         for (k, other) in self.robots.iter().enumerate() {
             if in_group(k) {
                 continue;
             }
-            around.extend(
+            around.push((
+                Aabb::new_invalid(),
                 other
                     .shapes
                     .iter()
@@ -327,13 +331,26 @@ impl Scene {
                         shape: s.shape.as_ref(),
                         iso: *iso,
                         aabb: *aabb,
-                    }),
-            );
+                    })
+                    .collect(),
+            ));
         }
-        for v in &bodies {
+        for (bound, members) in &mut around {
+            for m in members.iter() {
+                bound.merge(&m.aabb);
+            }
+        }
+        for (v, vbox) in bodies.iter().zip(&boxes) {
+            let vbox = vbox.loosened(margin);
             for a in v {
-                if around.iter().any(|b| a.hits(self, b, margin)) {
-                    return false;
+                let grown = a.aabb.loosened(margin);
+                for (bound, members) in &around {
+                    if vbox.intersects(bound)
+                        && grown.intersects(bound)
+                        && members.iter().any(|b| a.hits(self, b, margin))
+                    {
+                        return false;
+                    }
                 }
                 let region = a.aabb.loosened(margin);
                 for o in self.bvh.intersect_aabb(&region) {
@@ -426,7 +443,7 @@ pub(crate) fn check_edge(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::Geometry;
+    use crate::scene::{Body, Geometry};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -458,6 +475,24 @@ mod tests {
         s
     }
 
+    /// [`two_pandas`] with a free ball over the table and a box held in b's hand.
+    fn two_pandas_with_objects() -> Scene {
+        let mut s = two_pandas();
+        s.add_object(
+            "ball",
+            Geometry::Sphere { radius: 0.08 },
+            Isometry3::translation(0.0, 0.25, 0.3),
+        )
+        .unwrap();
+        let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        s.set_configuration("b", &ready).unwrap();
+        let hand = s.link_pose("b", &ready, "panda_hand_tcp").unwrap();
+        s.add_object("held", Geometry::cuboid(0.04, 0.04, 0.12), hand)
+            .unwrap();
+        s.attach_object("held", "b", "panda_hand").unwrap();
+        s
+    }
+
     fn random_q(s: &Scene, r: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
         s.robots[r]
             .bounds
@@ -468,9 +503,9 @@ mod tests {
 
     #[test]
     fn group_pass_of_one_robot_agrees_with_is_valid() {
-        let mut s = two_pandas();
+        let mut s = two_pandas_with_objects();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let (mut valid, mut invalid) = (0, 0);
+        let (mut valid, mut invalid, mut objects) = (0, 0, 0);
         for i in 0..600 {
             if i % 50 == 0 {
                 let qb = random_q(&s, 1, &mut rng);
@@ -479,18 +514,25 @@ mod tests {
             let q = random_q(&s, 0, &mut rng);
             let expected = s.is_valid("a", &q).unwrap();
             assert_eq!(s.group_valid(&[(0, &q)], &[]), expected, "q = {q:?}");
-            if expected { valid += 1 } else { invalid += 1 }
+            if expected {
+                valid += 1
+            } else {
+                invalid += 1
+            }
+            let pairs = s.colliding_pairs("a", &q).unwrap();
+            objects += usize::from(pairs.iter().any(|(_, o)| matches!(o, Body::Object(_))));
         }
-        // Both answers occur often enough for the comparison to mean something.
+        // Both answers occur often enough for the comparison to mean something, and the
+        // objects (free and held by b) are among what a collides with.
         assert!(
-            valid > 50 && invalid > 50,
-            "{valid} valid, {invalid} invalid"
+            valid > 50 && invalid > 50 && objects > 5,
+            "{valid} valid, {invalid} invalid, {objects} touching an object"
         );
     }
 
     #[test]
     fn two_robots_together_equal_each_one_against_the_other_set_there() {
-        let mut s = two_pandas();
+        let mut s = two_pandas_with_objects();
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let (mut yes, mut no) = (0, 0);
         for _ in 0..400 {
