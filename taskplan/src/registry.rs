@@ -102,6 +102,14 @@ pub const HEURISTICS: &[HeuristicEntry] = &[
         build: |t| Box::new(HFf::new(t)),
     },
     HeuristicEntry {
+        name: "hff-plus1",
+        description: "h_FF with every action cost + 1 (LAMA's cost adaptation; avoids zero-cost plateaus, same ranking as hff on unit-cost tasks)",
+        admissible: false,
+        consistent: false,
+        preferred_operators: true,
+        build: |t| Box::new(HFf::plus_one(t)),
+    },
+    HeuristicEntry {
         name: "lmcut",
         description: "LM-cut: landmark cuts with cost partitioning (Helmert & Domshlak)",
         admissible: true,

@@ -144,6 +144,8 @@ pub(crate) mod tests {
             .collect();
         names.sort();
         assert_eq!(names, ["board", "go c0 c1"]);
+        // cost + 1: board, two moves and leave, each one more
+        assert_eq!(HFf::plus_one(&t).estimate(&t.init), Some(1 + 4 + 4 + 1));
         // after boarding, h_add sees the goal two moves away
         let s = t.apply(t.find_operator("board").unwrap(), &t.init);
         assert_eq!(HAdd::new(&t).estimate(&s), Some(6));

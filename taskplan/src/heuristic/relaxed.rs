@@ -20,7 +20,8 @@ struct Explorer {
 }
 
 impl Explorer {
-    fn new(task: &Task) -> Explorer {
+    /// `plus_one`: every operator costs one more (LAMA's cost adaptation).
+    fn new(task: &Task, plus_one: bool) -> Explorer {
         let r = Relaxed::new(task);
         let n = r.num_facts;
         let m = r.len();
@@ -29,7 +30,7 @@ impl Explorer {
             costs: r
                 .op
                 .iter()
-                .map(|&o| task.operators[o as usize].cost)
+                .map(|&o| task.operators[o as usize].cost + Cost::from(plus_one))
                 .collect(),
             r,
             fact_cost: vec![INF; n],
@@ -125,7 +126,7 @@ pub struct HMax(Explorer);
 impl HMax {
     /// Builds it for `task`.
     pub fn new(task: &Task) -> HMax {
-        HMax(Explorer::new(task))
+        HMax(Explorer::new(task, false))
     }
 }
 
@@ -145,7 +146,7 @@ pub struct HAdd(Explorer);
 impl HAdd {
     /// Builds it for `task`.
     pub fn new(task: &Task) -> HAdd {
-        HAdd(Explorer::new(task))
+        HAdd(Explorer::new(task, false))
     }
 }
 
@@ -161,8 +162,13 @@ impl Heuristic for HAdd {
 /// h_FF: the cost of a relaxed plan extracted from h_add's best supporters. Its preferred
 /// operators (FF's helpful actions, as in Fast Downward) are the relaxed plan's operators that are
 /// applicable in the state.
+///
+/// [`HFf::plus_one`] counts every operator one more than its cost, in the exploration and in
+/// the relaxed plan (LAMA's `adapt_costs(plusone)`): with zero-cost operators (elevators'
+/// board/leave) plain costs make long plateaus; on unit-cost tasks it ranks states as `hff`.
 #[derive(Debug, Clone)]
 pub struct HFf {
+    name: &'static str,
     e: Explorer,
     op_pre: Vec<Vec<crate::FactId>>,
     op_cost: Vec<Cost>,
@@ -173,15 +179,27 @@ pub struct HFf {
 }
 
 impl HFf {
-    /// Builds it for `task`.
+    /// Builds it for `task`, with the task's costs.
     pub fn new(task: &Task) -> HFf {
-        let e = Explorer::new(task);
+        HFf::build(task, false)
+    }
+    /// Builds it for `task` with every cost plus one (registry name `hff-plus1`).
+    pub fn plus_one(task: &Task) -> HFf {
+        HFf::build(task, true)
+    }
+    fn build(task: &Task, plus_one: bool) -> HFf {
+        let e = Explorer::new(task, plus_one);
         HFf {
+            name: if plus_one { "hff-plus1" } else { "hff" },
             marked_fact: vec![false; e.r.num_facts],
             marked_op: vec![false; task.operators.len()],
             e,
             op_pre: task.operators.iter().map(|o| o.pre.clone()).collect(),
-            op_cost: task.operators.iter().map(|o| o.cost).collect(),
+            op_cost: task
+                .operators
+                .iter()
+                .map(|o| o.cost + Cost::from(plus_one))
+                .collect(),
             preferred: Vec::new(),
             stack: Vec::new(),
         }
@@ -190,7 +208,7 @@ impl HFf {
 
 impl Heuristic for HFf {
     fn name(&self) -> &'static str {
-        "hff"
+        self.name
     }
     fn estimate(&mut self, s: &State) -> Option<Cost> {
         self.preferred.clear();
