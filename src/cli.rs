@@ -23,6 +23,8 @@ pub enum Command {
     Joints(cmd::joints::JointsArgs),
     /// Plan a PDDL problem (IPC plan format; `--schedule` for a parallel schedule).
     Pddl(cmd::pddl::PddlCmdArgs),
+    /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
+    Bench(cmd::bench::BenchArgs),
 }
 
 /// A subcommand's result: `Ok(code)` for a normal outcome, `Err` for bad input or a failure.
@@ -53,6 +55,7 @@ pub fn main() -> ExitCode {
         Command::Planners(args) => cmd::planners::run(args),
         Command::Joints(args) => cmd::joints::run(args),
         Command::Pddl(args) => cmd::pddl::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,2 +1,4 @@
 //! Relay: plans pick-and-place work for teams of robot arms sharing a workspace.
 #![forbid(unsafe_code)]
+
+pub mod scenario;

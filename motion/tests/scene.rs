@@ -297,6 +297,47 @@ fn check_motion_stops_before_a_thin_wall() {
 }
 
 #[test]
+fn a_certified_edge_check_catches_the_thin_wall_a_coarse_discrete_check_misses() {
+    let mut s = panda_scene();
+    let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
+    s.add_obstacle(
+        "wall",
+        Geometry::cuboid(0.04, 0.005, 0.04),
+        Isometry3::from_parts(hand.translation, Default::default()),
+    )
+    .unwrap();
+    let (a, b) = (with_q1(-1.2), with_q1(1.2));
+    // States 0.8 rad apart (q1 = -0.4, 0.4, 1.2) step over the 5 mm plate ...
+    assert_eq!(
+        s.check_motion("panda", &a, &b, 0.8).unwrap(),
+        MotionCheck::Valid
+    );
+    // ... a certified check does not, whatever its tolerance.
+    for tol in [0.005, 0.05, 0.5] {
+        let MotionCheck::Invalid { last_valid } =
+            s.check_motion_certified("panda", &a, &b, tol).unwrap()
+        else {
+            panic!("tolerance {tol}: the edge passes through the wall");
+        };
+        assert!(last_valid < 0.5, "{last_valid}");
+        let at = |t: f64| with_q1(-1.2 + 2.4 * t);
+        // Everything before the rejected stretch is free.
+        assert_eq!(
+            s.check_motion("panda", &a, &at(last_valid), 0.001).unwrap(),
+            MotionCheck::Valid
+        );
+    }
+    // A free edge is proven free.
+    assert_eq!(
+        s.check_motion_certified("panda", &with_q1(0.6), &with_q1(1.4), 0.02)
+            .unwrap(),
+        MotionCheck::Valid
+    );
+    assert!(s.check_motion_certified("panda", &a, &b, 0.0).is_err());
+    assert!(s.set_edge_tolerance(Some(f64::NAN)).is_err());
+}
+
+#[test]
 fn two_pandas_facing_each_other_collide_through_the_other_arm() {
     let mut s = Scene::new();
     s.add_robot(
@@ -515,7 +556,7 @@ proptest! {
     fn broad_phase_agrees_with_brute_force(
         q in proptest::collection::vec(-1.0f64..1.0, 7),
         specs in proptest::collection::vec(
-            (-0.8f64..0.8, -0.8f64..0.8, 0.0f64..1.2, 0.02f64..0.3, 0u8..4), 0..25),
+            (-0.8f64..0.8, -0.8f64..0.8, 0.0f64..1.2, 0.02f64..0.3, 0u8..4), 0..45),
         margin in prop_oneof![Just(0.0), 0.0f64..0.05],
         allow in proptest::collection::vec((0usize..12, 0usize..12), 0..6),
         held in any::<bool>(),
@@ -565,5 +606,39 @@ proptest! {
         let fast = s.is_valid("panda", &q).unwrap();
         prop_assert_eq!(fast, s.is_valid_exhaustive("panda", &q).unwrap());
         prop_assert_eq!(fast, s.colliding_pairs("panda", &q).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_certified_edge_is_free_at_every_state_along_it(
+        q in proptest::collection::vec(-1.0f64..1.0, 7),
+        dq in proptest::collection::vec(-0.6f64..0.6, 7),
+        specs in proptest::collection::vec(
+            (-0.8f64..0.8, -0.8f64..0.8, 0.0f64..1.2, 0.02f64..0.3, 0u8..4), 1..20),
+        margin in prop_oneof![Just(0.0), 0.0f64..0.03],
+        held in any::<bool>(),
+        tol in 0.005f64..0.1,
+    ) {
+        let mut s = panda_scene();
+        random_obstacles(&mut s, &specs);
+        if held {
+            let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
+            s.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), hand * Translation3::new(0.0, 0.0, 0.1))
+                .unwrap();
+            s.set_configuration("panda", &READY).unwrap();
+            s.attach_object("bar", "panda", "panda_hand").unwrap();
+        }
+        s.set_safety_margin(margin).unwrap();
+        let bounds = s.joint_bounds("panda").unwrap();
+        let a: Vec<f64> = q.iter().enumerate().map(|(i, t)| {
+            let (lo, hi) = (bounds.lower()[i], bounds.upper()[i]);
+            lo + (t + 1.0) / 2.0 * (hi - lo)
+        }).collect();
+        let b: Vec<f64> = a.iter().zip(&dq).enumerate().map(|(i, (x, d))| {
+            (x + d).clamp(bounds.lower()[i], bounds.upper()[i])
+        }).collect();
+        if s.check_motion_certified("panda", &a, &b, tol).unwrap() == MotionCheck::Valid {
+            prop_assert!(s.is_valid("panda", &a).unwrap());
+            prop_assert_eq!(s.check_motion("panda", &a, &b, 0.002).unwrap(), MotionCheck::Valid);
+        }
     }
 }

@@ -1,7 +1,37 @@
-//! Continuous validity along a joint-space edge.
+//! Continuous validity along a joint-space edge: discrete (states at a resolution in radians)
+//! or certified (every configuration of the edge proven free, within a tolerance in metres).
 use super::error::{SceneError, check_joint_vector};
+use super::query::{Inflation, Pass};
 use super::{Scene, check_resolution};
 use crate::MotionCheck;
+
+/// Visits `1..=steps`: `steps` first, then by bisection, so a blocked edge is usually found
+/// after a few visits; returns the first `i` for which `bad(i)` holds, if any, searching
+/// `1..i` for an earlier one once one is found.
+fn first_bad(steps: usize, mut bad: impl FnMut(usize) -> bool) -> Option<usize> {
+    let earliest = |upto: usize, bad: &mut dyn FnMut(usize) -> bool| {
+        (1..=upto).find(|&i| bad(i)).unwrap_or(upto)
+    };
+    if bad(steps) {
+        return Some(earliest(steps, &mut bad));
+    }
+    let mut queue = std::collections::VecDeque::from([(1usize, steps)]);
+    while let Some((lo, hi)) = queue.pop_front() {
+        if hi <= lo {
+            continue;
+        }
+        let mid = lo + (hi - lo) / 2;
+        if mid >= steps || mid < 1 {
+            continue;
+        }
+        if bad(mid) {
+            return Some(earliest(mid, &mut bad));
+        }
+        queue.push_back((lo, mid));
+        queue.push_back((mid + 1, hi));
+    }
+    None
+}
 
 impl Scene {
     /// Checks the straight joint-space edge `a -> b` of robot `robot`: the edge is cut into
@@ -10,6 +40,9 @@ impl Scene {
     /// OMPL's motion validators do). States are visited end first and then by bisection, so a
     /// blocked edge is usually rejected after a few checks; on rejection the first invalid
     /// step is found and `last_valid` is the fraction of the last valid step before it.
+    ///
+    /// Between two checked states the robot is not checked: a thin obstacle can slip
+    /// through. [`Scene::check_motion_certified`] proves the whole edge free.
     pub fn check_motion(
         &self,
         robot: &str,
@@ -40,7 +73,7 @@ impl Scene {
         // At least one step; a huge span is capped so a bad input cannot loop for ever.
         let steps = ((span / resolution).ceil() as usize).clamp(1, 1 << 24);
         let mut q = vec![0.0; a.len()];
-        let valid_at = |i: usize, q: &mut Vec<f64>| {
+        let bad = |i: usize| {
             let t = i as f64 / steps as f64;
             for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
                 *v = x + t * (y - x);
@@ -48,32 +81,125 @@ impl Scene {
             if i == steps {
                 q.copy_from_slice(b);
             }
-            self.is_valid_index(r, q)
+            !self.is_valid_index(r, &q)
         };
-        let first_invalid =
-            |upto: usize, q: &mut Vec<f64>| (1..=upto).find(|&i| !valid_at(i, q)).unwrap_or(upto);
-        let reject = |i: usize| MotionCheck::Invalid {
-            last_valid: (i - 1) as f64 / steps as f64,
-        };
-        if !valid_at(steps, &mut q) {
-            return reject(first_invalid(steps, &mut q));
+        match first_bad(steps, bad) {
+            None => MotionCheck::Valid,
+            Some(i) => MotionCheck::Invalid {
+                last_valid: (i - 1) as f64 / steps as f64,
+            },
         }
-        // Bisection order over the inner states 1..steps-1.
-        let mut queue = std::collections::VecDeque::from([(1usize, steps)]);
-        while let Some((lo, hi)) = queue.pop_front() {
-            if hi <= lo {
+    }
+
+    /// Proves the straight joint-space edge `a -> b` of robot `robot` collision-free, or
+    /// rejects it: every configuration on the edge, not only samples. The edge is cut into
+    /// `n` stretches; over one stretch each joint moves at most `w_j` either side of the
+    /// stretch's middle, so every point of a shape moves at most `eps = sum_j w_j R_j`, where
+    /// `R_j` bounds the point's distance from joint `j`'s axis (from the chain's segment
+    /// lengths and shape extents; 1 per metre for prismatic joints). The middle state is checked with every
+    /// shape of the robot, and what it holds, grown by its `eps` (the safety margin on top
+    /// for pairs with the rest of the scene): if that is free, so is the whole stretch. `n`
+    /// is the smallest count that keeps every `eps` within `tolerance` metres — the price of
+    /// the proof: a stretch closer than `eps` to an obstacle cannot be proven free, so it is
+    /// halved (halving `eps`) up to 10 times before the edge is rejected — an edge that
+    /// passes within about `tolerance / 1024` of an obstacle is rejected though it might just
+    /// clear it. Joint limits are checked at both ends (the edge is straight, limits are
+    /// boxes). On rejection `last_valid` is the start of the first stretch that failed.
+    pub fn check_motion_certified(
+        &self,
+        robot: &str,
+        a: &[f64],
+        b: &[f64],
+        tolerance: f64,
+    ) -> Result<MotionCheck, SceneError> {
+        let r = self.robot_index(robot)?;
+        let dof = self.robots[r].dof();
+        check_joint_vector(robot, "a", a, dof)?;
+        check_joint_vector(robot, "b", b, dof)?;
+        check_tolerance(tolerance)?;
+        Ok(self.check_motion_certified_index(r, a, b, tolerance))
+    }
+
+    pub(crate) fn check_motion_certified_index(
+        &self,
+        r: usize,
+        a: &[f64],
+        b: &[f64],
+        tolerance: f64,
+    ) -> MotionCheck {
+        let robot = &self.robots[r];
+        if !robot.within_limits(a) || !robot.within_limits(b) {
+            return MotionCheck::Invalid { last_valid: 0.0 };
+        }
+        let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
+        // The whole edge's sweep per shape; a stretch of 1/n sweeps 1/(2n) of it either side.
+        let whole: Vec<f64> = robot
+            .shape_reach
+            .iter()
+            .map(|reach| reach.iter().zip(&delta).map(|(r, d)| r * d).sum())
+            .collect();
+        let worst = whole.iter().copied().fold(0.0_f64, f64::max);
+        let steps = ((worst / (2.0 * tolerance)).ceil() as usize).clamp(1, 1 << 24);
+        let mut inflation = Inflation {
+            shapes: vec![0.0; whole.len()],
+            links: vec![0.0; robot.links.len()],
+            w: vec![0.0; delta.len()],
+        };
+        let mut q = vec![0.0; a.len()];
+        let mut scratch = Vec::new();
+        // Is the stretch [t0, t1] free? Its middle is checked with every shape grown by what
+        // it sweeps over the stretch.
+        let mut free = |t0: f64, t1: f64| {
+            let half = 0.5 * (t1 - t0);
+            for (e, w) in inflation.shapes.iter_mut().zip(&whole) {
+                *e = w * half;
+            }
+            inflation.links.fill(0.0);
+            for (s, e) in robot.shapes.iter().zip(&inflation.shapes) {
+                inflation.links[s.link] = inflation.links[s.link].max(*e);
+            }
+            for (w, d) in inflation.w.iter_mut().zip(&delta) {
+                *w = d * half;
+            }
+            let t = 0.5 * (t0 + t1);
+            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
+                *v = x + t * (y - x);
+            }
+            scratch.clear();
+            !self.collide_inflated(r, &q, Pass::First, Some(&inflation), &mut scratch)
+        };
+        // A stretch that fails is halved (halving what its shapes sweep) down to
+        // REFINE_LEVELS times, so only a true contact, or a pass within about
+        // tolerance / 2^REFINE_LEVELS, rejects the edge.
+        let mut stack: Vec<(f64, f64, u32)> = (0..steps)
+            .rev()
+            .map(|i| (i as f64 / steps as f64, (i + 1) as f64 / steps as f64, 0))
+            .collect();
+        while let Some((t0, t1, level)) = stack.pop() {
+            if free(t0, t1) {
                 continue;
             }
-            let mid = lo + (hi - lo) / 2;
-            if mid >= steps || mid < 1 {
-                continue;
+            if level == REFINE_LEVELS {
+                return MotionCheck::Invalid { last_valid: t0 };
             }
-            if !valid_at(mid, &mut q) {
-                return reject(first_invalid(mid, &mut q));
-            }
-            queue.push_back((lo, mid));
-            queue.push_back((mid + 1, hi));
+            let mid = 0.5 * (t0 + t1);
+            stack.push((mid, t1, level + 1));
+            stack.push((t0, mid, level + 1));
         }
         MotionCheck::Valid
+    }
+}
+
+/// How often a rejected stretch of a certified edge is halved before the edge is rejected.
+const REFINE_LEVELS: u32 = 10;
+
+/// A certified edge check's tolerance must be a positive length.
+pub(crate) fn check_tolerance(tolerance: f64) -> Result<(), SceneError> {
+    if tolerance.is_finite() && tolerance > 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::InvalidArgument(format!(
+            "the edge tolerance must be a positive length in metres, not {tolerance}"
+        )))
     }
 }

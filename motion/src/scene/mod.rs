@@ -168,6 +168,7 @@ pub struct Scene {
     acm: HashSet<(Key, Key)>,
     margin: f64,
     edge_resolution: f64,
+    edge_tolerance: Option<f64>,
 }
 
 impl Default for Scene {
@@ -187,6 +188,7 @@ impl Scene {
             acm: HashSet::new(),
             margin: 0.0,
             edge_resolution: DEFAULT_EDGE_RESOLUTION,
+            edge_tolerance: None,
         }
     }
 
@@ -567,6 +569,23 @@ impl Scene {
     pub fn set_edge_resolution(&mut self, resolution: f64) -> Result<(), SceneError> {
         check_resolution(resolution)?;
         self.edge_resolution = resolution;
+        Ok(())
+    }
+
+    /// The certified edge check's tolerance (metres), if [`plan_joint_motion`] proves edges
+    /// free with [`Scene::check_motion_certified`] instead of checking states at
+    /// [`Scene::edge_resolution`] (default: `None`, the discrete check).
+    pub fn edge_tolerance(&self) -> Option<f64> {
+        self.edge_tolerance
+    }
+
+    /// Makes [`plan_joint_motion`] certify every edge within `tolerance` metres (`Some`), or
+    /// check states at the edge resolution (`None`).
+    pub fn set_edge_tolerance(&mut self, tolerance: Option<f64>) -> Result<(), SceneError> {
+        if let Some(t) = tolerance {
+            edge::check_tolerance(t)?;
+        }
+        self.edge_tolerance = tolerance;
         Ok(())
     }
 

@@ -1,4 +1,6 @@
 //! Joint-state queries: validity, colliding pairs, distance to the nearest body.
+use std::cell::RefCell;
+
 use nalgebra::Isometry3;
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::query::{self, ClosestPoints};
@@ -7,6 +9,9 @@ use parry3d_f64::shape::Shape;
 use super::error::check_joint_vector;
 use super::robot::Posed;
 use super::{Body, Key, Scene, ordered};
+
+/// Up to this many static obstacles, a linear scan of their AABBs beats the BVH's traversal.
+const LINEAR_SCAN_OBSTACLES: usize = 32;
 
 /// The nearest pair of bodies found by [`Scene::distance`].
 #[derive(Debug, Clone, PartialEq)]
@@ -26,11 +31,27 @@ struct Inst<'a> {
     shape: &'a dyn Shape,
     iso: Isometry3<f64>,
     aabb: Aabb,
+    /// How far the shape may sweep around this pose (certified edge checks; else 0): it
+    /// collides with anything closer than that.
+    eps: f64,
+}
+
+/// The sweep bounds of one certified edge check ([`Scene::check_motion_certified`]): each
+/// sample state stands for a stretch of the edge around it, over which every point of a
+/// shape moves less than its bound.
+#[derive(Debug, Default)]
+pub(crate) struct Inflation {
+    /// Per robot shape.
+    pub(crate) shapes: Vec<f64>,
+    /// Per link: the largest bound of its shapes.
+    pub(crate) links: Vec<f64>,
+    /// Per joint: the largest change of the joint over the stretch, either side.
+    pub(crate) w: Vec<f64>,
 }
 
 /// How thorough a collision pass is.
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Pass {
+pub(crate) enum Pass {
     /// Stop at the first colliding pair.
     First,
     /// Collect every colliding pair.
@@ -59,6 +80,7 @@ impl Scene {
                 shape: s.shape.as_ref(),
                 iso: *iso,
                 aabb: *aabb,
+                eps: 0.0,
             })
             .collect();
         let mut around = Vec::new();
@@ -72,6 +94,7 @@ impl Scene {
                         shape: obj.shape.as_ref(),
                         iso,
                         aabb: obj.shape.compute_aabb(&iso),
+                        eps: 0.0,
                     });
                 }
                 _ => around.push(Inst {
@@ -79,6 +102,7 @@ impl Scene {
                     shape: obj.shape.as_ref(),
                     iso: obj.world.0,
                     aabb: obj.world.1,
+                    eps: 0.0,
                 }),
             }
         }
@@ -96,6 +120,7 @@ impl Scene {
                         shape: s.shape.as_ref(),
                         iso: *iso,
                         aabb: *aabb,
+                        eps: 0.0,
                     }),
             );
         }
@@ -119,90 +144,271 @@ impl Scene {
     }
 
     /// Runs a collision pass; returns whether anything collides, pushing pairs to `out`.
+    /// The robot is posed into a per-thread buffer, so a check allocates nothing.
     fn collide(&self, r: usize, q: &[f64], pass: Pass, out: &mut Vec<(Key, Key)>) -> bool {
-        let mut posed = Posed::default();
-        self.robots[r].pose(q, &mut posed);
-        let p = self.posing(r, &posed);
-        let margin = self.margin;
-        let broad = pass != Pass::Exhaustive;
-        let mut hit = false;
-        // `m`: the margin of this pair (0 within the robot, the safety margin otherwise);
-        // `acm`: whether the allowed-collision matrix still has to be consulted.
-        let mut test =
-            |a: &Inst<'_>, b: &Inst<'_>, m: f64, acm: bool, out: &mut Vec<(Key, Key)>| -> bool {
-                if broad && !a.aabb.loosened(m).intersects(&b.aabb) {
-                    return false;
+        self.collide_inflated(r, q, pass, None, out)
+    }
+
+    /// [`Scene::collide`] with every shape of the robot (and what it holds) grown by its
+    /// sweep bound: the check of one sample of a certified edge.
+    pub(crate) fn collide_inflated(
+        &self,
+        r: usize,
+        q: &[f64],
+        pass: Pass,
+        inflation: Option<&Inflation>,
+        out: &mut Vec<(Key, Key)>,
+    ) -> bool {
+        thread_local! {
+            static POSED: RefCell<Posed> = RefCell::new(Posed::default());
+        }
+        POSED.with(|cell| {
+            let mut fresh;
+            let mut guard = cell.try_borrow_mut();
+            let posed: &mut Posed = match &mut guard {
+                Ok(p) => p,
+                Err(_) => {
+                    fresh = Posed::default();
+                    &mut fresh
                 }
-                if (acm && self.allowed(a.key, b.key))
-                    || !narrow(a.shape, &a.iso, b.shape, &b.iso, m)
-                {
-                    return false;
-                }
-                hit = true;
-                out.push(ordered(a.key, b.key));
-                pass != Pass::All
             };
+            self.robots[r].pose(q, posed);
+            if pass == Pass::Exhaustive {
+                self.collide_reference(r, posed, out)
+            } else {
+                self.collide_posed(r, posed, pass, inflation, out)
+            }
+        })
+    }
+
+    /// The collision pass with broad phases, cheapest and likeliest tests first: each link's
+    /// AABB against the obstacles (a linear scan of their AABBs for small scenes, the BVH for
+    /// large ones) and then its shapes; the other robots link AABB by link AABB; free
+    /// objects; self-collision by link pairs; held objects last.
+    fn collide_posed(
+        &self,
+        r: usize,
+        posed: &Posed,
+        pass: Pass,
+        inflation: Option<&Inflation>,
+        out: &mut Vec<(Key, Key)>,
+    ) -> bool {
         let robot = &self.robots[r];
-        if broad {
-            // The robot's own shape pairs, filtered by the matrix once (`Robot::self_pairs`).
-            // Link AABBs first, then the link pair's shapes.
-            for pair in &robot.self_pairs {
-                if !posed.links[pair.a as usize].intersects(&posed.links[pair.b as usize]) {
-                    continue;
-                }
-                for &(i, j) in &pair.shapes {
-                    if test(
-                        &p.moving[i as usize],
-                        &p.moving[j as usize],
-                        0.0,
-                        false,
-                        out,
-                    ) {
-                        return true;
-                    }
-                }
-            }
-            // Held objects against the robot and each other.
-            for i in robot.shapes.len()..p.moving.len() {
-                for j in 0..i {
-                    if test(&p.moving[j], &p.moving[i], 0.0, true, out) {
-                        return true;
-                    }
-                }
-            }
-        } else {
-            for (i, a) in p.moving.iter().enumerate() {
-                for b in &p.moving[i + 1..] {
-                    if test(a, b, 0.0, true, out) {
-                        return true;
-                    }
-                }
+        let ru = r as u32;
+        let margin = self.margin;
+        let mut hit = false;
+        let inst = |i: usize| Inst {
+            key: Key::Link(ru, robot.shapes[i].link as u32),
+            shape: robot.shapes[i].shape.as_ref(),
+            iso: posed.shapes[i].0,
+            aabb: posed.shapes[i].1,
+            eps: inflation.map_or(0.0, |f| f.shapes[i]),
+        };
+        let link_eps = |l: usize| inflation.map_or(0.0, |f| f.links[l]);
+        // Objects this robot holds (usually none: no allocation then).
+        let mut held: Vec<Inst<'_>> = Vec::new();
+        for (o, obj) in self.objects.iter().enumerate() {
+            if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
+                let iso = robot.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
+                let eps = inflation.map_or(0.0, |f| {
+                    let local = robot.links[a.link].offset * a.grasp * obj.inner;
+                    let sphere = obj.shape.compute_local_bounding_sphere();
+                    let extent = (local * sphere.center).coords.norm() + sphere.radius;
+                    robot.sweep(robot.links[a.link].frame, extent, &f.w)
+                });
+                held.push(Inst {
+                    key: Key::Object(o as u32),
+                    shape: obj.shape.as_ref(),
+                    iso,
+                    aabb: obj.shape.compute_aabb(&iso),
+                    eps,
+                });
             }
         }
-        for a in &p.moving {
-            for b in &p.around {
-                if test(a, b, margin, true, out) {
-                    return true;
-                }
+        let mut test = |a: &Inst<'_>, b: &Inst<'_>, m: f64, out: &mut Vec<(Key, Key)>| -> bool {
+            let m = m + a.eps + b.eps;
+            if !a.aabb.loosened(m).intersects(&b.aabb)
+                || self.allowed(a.key, b.key)
+                || !narrow(a.shape, &a.iso, b.shape, &b.iso, m)
+            {
+                return false;
             }
-            if broad {
-                let region = a.aabb.loosened(margin);
-                for o in self.bvh.intersect_aabb(&region) {
-                    let b = self.obstacle_inst(o as usize);
-                    if test(a, &b, margin, true, out) {
+            hit = true;
+            out.push(ordered(a.key, b.key));
+            pass != Pass::All
+        };
+        // Static obstacles whose AABB meets `region`, without allocating.
+        let linear = self.obstacles.len() <= LINEAR_SCAN_OBSTACLES;
+        let near_obstacles = |region: &Aabb, f: &mut dyn FnMut(usize) -> bool| -> bool {
+            if linear {
+                for (o, ob) in self.obstacles.iter().enumerate() {
+                    if region.intersects(&ob.aabb) && f(o) {
                         return true;
                     }
                 }
             } else {
-                for o in 0..self.obstacles.len() {
-                    let b = self.obstacle_inst(o);
-                    if test(a, &b, margin, true, out) {
+                for o in self.bvh.intersect_aabb(region) {
+                    if f(o as usize) {
                         return true;
                     }
                 }
             }
+            false
+        };
+        // 1. Obstacles, link by link.
+        for (link, span) in &robot.link_spans {
+            let region = posed.links[*link].loosened(margin + link_eps(*link));
+            let stop = near_obstacles(&region, &mut |o| {
+                let b = self.obstacle_inst(o);
+                span.clone().any(|i| test(&inst(i), &b, margin, out))
+            });
+            if stop {
+                return true;
+            }
+        }
+        for a in &held {
+            let stop = near_obstacles(&a.aabb.loosened(margin + a.eps), &mut |o| {
+                test(a, &self.obstacle_inst(o), margin, out)
+            });
+            if stop {
+                return true;
+            }
+        }
+        // 2. The other robots, at their current configurations.
+        for (k, other) in self.robots.iter().enumerate() {
+            if k == r {
+                continue;
+            }
+            for (ol, ospan) in &other.link_spans {
+                let oaabb = other.posed.links[*ol];
+                let theirs = |j: usize| Inst {
+                    key: Key::Link(k as u32, other.shapes[j].link as u32),
+                    shape: other.shapes[j].shape.as_ref(),
+                    iso: other.posed.shapes[j].0,
+                    aabb: other.posed.shapes[j].1,
+                    eps: 0.0,
+                };
+                for (link, span) in &robot.link_spans {
+                    if !posed.links[*link]
+                        .loosened(margin + link_eps(*link))
+                        .intersects(&oaabb)
+                    {
+                        continue;
+                    }
+                    for i in span.clone() {
+                        let a = inst(i);
+                        for j in ospan.clone() {
+                            if test(&a, &theirs(j), margin, out) {
+                                return true;
+                            }
+                        }
+                    }
+                }
+                for a in &held {
+                    for j in ospan.clone() {
+                        if test(a, &theirs(j), margin, out) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        // 3. Objects not held by this robot (free, or held by another robot).
+        for (o, obj) in self.objects.iter().enumerate() {
+            if obj.attached.as_ref().is_some_and(|a| a.robot == r) {
+                continue;
+            }
+            let b = Inst {
+                key: Key::Object(o as u32),
+                shape: obj.shape.as_ref(),
+                iso: obj.world.0,
+                aabb: obj.world.1,
+                eps: 0.0,
+            };
+            for (link, span) in &robot.link_spans {
+                if !posed.links[*link]
+                    .loosened(margin + link_eps(*link))
+                    .intersects(&b.aabb)
+                {
+                    continue;
+                }
+                for i in span.clone() {
+                    if test(&inst(i), &b, margin, out) {
+                        return true;
+                    }
+                }
+            }
+            for a in &held {
+                if test(a, &b, margin, out) {
+                    return true;
+                }
+            }
+        }
+        // 4. Self-collision: pairs filtered by the matrix once (`Robot::self_pairs`), link
+        //    AABBs first.
+        for pair in &robot.self_pairs {
+            let eps = link_eps(pair.a as usize) + link_eps(pair.b as usize);
+            if !posed.links[pair.a as usize]
+                .loosened(eps)
+                .intersects(&posed.links[pair.b as usize])
+            {
+                continue;
+            }
+            for &(i, j) in &pair.shapes {
+                if test(&inst(i as usize), &inst(j as usize), 0.0, out) {
+                    return true;
+                }
+            }
+        }
+        // 5. Held objects against the robot's links and each other (no margin within the
+        //    robot, as for self-collision).
+        for (h, a) in held.iter().enumerate() {
+            for i in 0..robot.shapes.len() {
+                if test(&inst(i), a, 0.0, out) {
+                    return true;
+                }
+            }
+            for b in &held[..h] {
+                if test(b, a, 0.0, out) {
+                    return true;
+                }
+            }
         }
         hit
+    }
+
+    /// The straightforward collision pass over [`Scene::posing`]'s lists, without any broad
+    /// phase: every moving body against every other body, through the narrow phase. It stops
+    /// at the first colliding pair; it is the reference the fast pass is tested against.
+    fn collide_reference(&self, r: usize, posed: &Posed, out: &mut Vec<(Key, Key)>) -> bool {
+        let p = self.posing(r, posed);
+        let margin = self.margin;
+        let test = |a: &Inst<'_>, b: &Inst<'_>, m: f64, out: &mut Vec<(Key, Key)>| -> bool {
+            if self.allowed(a.key, b.key) || !narrow(a.shape, &a.iso, b.shape, &b.iso, m) {
+                return false;
+            }
+            out.push(ordered(a.key, b.key));
+            true
+        };
+        for (i, a) in p.moving.iter().enumerate() {
+            // Within the robot (links and held objects): no margin, as for self-collision.
+            for b in &p.moving[i + 1..] {
+                if test(a, b, 0.0, out) {
+                    return true;
+                }
+            }
+            for b in &p.around {
+                if test(a, b, margin, out) {
+                    return true;
+                }
+            }
+            for o in 0..self.obstacles.len() {
+                if test(a, &self.obstacle_inst(o), margin, out) {
+                    return true;
+                }
+            }
+        }
+        false
     }
 
     fn obstacle_inst(&self, o: usize) -> Inst<'_> {
@@ -212,6 +418,7 @@ impl Scene {
             shape: ob.shape.as_ref(),
             iso: ob.pose,
             aabb: ob.aabb,
+            eps: 0.0,
         }
     }
 

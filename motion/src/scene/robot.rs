@@ -46,19 +46,25 @@ pub(crate) struct LinkShape {
     pub(crate) local_aabb: Aabb,
     /// The radius of a ball (its world AABB is exact and cheaper still).
     pub(crate) ball: Option<f64>,
+    /// A capsule's segment end points (in its own frame) and radius: its world AABB is the
+    /// end points' box grown by the radius, exact and cheap.
+    pub(crate) capsule: Option<(nalgebra::Point3<f64>, nalgebra::Point3<f64>, f64)>,
 }
 
 impl LinkShape {
     /// A conservative world AABB of the shape at `iso`.
     pub(crate) fn world_aabb(&self, iso: &Isometry3<f64>) -> Aabb {
-        match self.ball {
-            Some(r) => {
-                let c = nalgebra::Point3::from(iso.translation.vector);
-                let h = Vector3::repeat(r);
-                Aabb::new(c - h, c + h)
-            }
-            None => self.local_aabb.transform_by(iso),
+        if let Some(r) = self.ball {
+            let c = nalgebra::Point3::from(iso.translation.vector);
+            let h = Vector3::repeat(r);
+            return Aabb::new(c - h, c + h);
         }
+        if let Some((a, b, r)) = self.capsule {
+            let (a, b) = (iso * a, iso * b);
+            let h = Vector3::repeat(r);
+            return Aabb::new(a.inf(&b) - h, a.sup(&b) + h);
+        }
+        self.local_aabb.transform_by(iso)
     }
 }
 
@@ -105,6 +111,17 @@ pub(crate) struct Robot {
     pub(crate) bounds: Vec<(f64, f64)>,
     pub(crate) links: Vec<LinkInfo>,
     pub(crate) shapes: Vec<LinkShape>,
+    /// Sweep bounds: `frame_reach[f][j]` bounds how far a point at frame `f`'s origin moves
+    /// per radian of joint `j` (per metre for a prismatic joint): 0 for frames upstream of
+    /// the joint, else the distance from the joint's axis, bounded by the chain's segment
+    /// lengths between them.
+    pub(crate) frame_reach: Vec<Vec<f64>>,
+    /// Per shape, the same bound for every point of the shape (its frame's bound plus the
+    /// distance of its points from the frame's origin).
+    pub(crate) shape_reach: Vec<Vec<f64>>,
+    /// Each link with shapes and the range of its shapes in `shapes` (a link's shapes are
+    /// contiguous).
+    pub(crate) link_spans: Vec<(usize, std::ops::Range<usize>)>,
     /// URDF parent/child neighbours of each link (indices into `links`).
     pub(crate) neighbours: Vec<Vec<usize>>,
     pub(crate) base_pose: Isometry3<f64>,
@@ -273,26 +290,54 @@ impl Robot {
             let Some(link) = by_name.get(info.name.as_str()) else {
                 continue;
             };
+            let mut parts = Vec::with_capacity(link.collision.len());
             for c in &link.collision {
-                let (shape, inner) = Geometry::from_urdf(&info.name, &c.geometry)?
-                    .to_parry()
-                    .map_err(|e| SceneError::UnsupportedGeometry {
-                        link: info.name.clone(),
-                        what: e.to_string(),
-                    })?;
+                parts.push((
+                    Geometry::from_urdf(&info.name, &c.geometry)?,
+                    isometry_from_urdf(&c.origin),
+                ));
+            }
+            for (geometry, origin) in fuse_capsules(parts) {
+                let (shape, inner) =
+                    geometry
+                        .to_parry()
+                        .map_err(|e| SceneError::UnsupportedGeometry {
+                            link: info.name.clone(),
+                            what: e.to_string(),
+                        })?;
                 let local_aabb = shape.compute_local_aabb();
                 let ball = shape.as_ball().map(|b| b.radius);
+                let capsule = shape
+                    .as_capsule()
+                    .map(|c| (c.segment.a, c.segment.b, c.radius));
                 shapes.push(LinkShape {
                     link: li,
                     frame: info.frame,
-                    local: info.offset * isometry_from_urdf(&c.origin) * inner,
+                    local: info.offset * origin * inner,
                     shape,
                     local_aabb,
                     ball,
+                    capsule,
                 });
             }
         }
 
+        let frame_reach = frame_reach(&segments, &limits);
+        let shape_reach: Vec<Vec<f64>> = shapes
+            .iter()
+            .map(|s| {
+                let sphere = s.shape.compute_local_bounding_sphere();
+                let extent = (s.local * sphere.center).coords.norm() + sphere.radius;
+                reach_with_offset(&frame_reach[s.frame], &segments, s.frame, extent)
+            })
+            .collect();
+        let mut link_spans: Vec<(usize, std::ops::Range<usize>)> = Vec::new();
+        for (i, s) in shapes.iter().enumerate() {
+            match link_spans.last_mut() {
+                Some((l, range)) if *l == s.link => range.end = i + 1,
+                _ => link_spans.push((s.link, i..i + 1)),
+            }
+        }
         let q: Vec<f64> = bounds
             .iter()
             .map(|&(lo, hi): &(f64, f64)| 0.0_f64.clamp(lo, hi))
@@ -305,6 +350,9 @@ impl Robot {
             bounds,
             links,
             shapes,
+            frame_reach,
+            shape_reach,
+            link_spans,
             neighbours,
             base_pose,
             q: Vec::new(),
@@ -313,6 +361,16 @@ impl Robot {
         };
         robot.set_configuration(q);
         Ok(robot)
+    }
+
+    /// How far any point within `extent` of frame `frame`'s origin can move when each joint
+    /// `j` moves by at most `w[j]` (radians or metres): the sweep bound of held objects.
+    pub(crate) fn sweep(&self, frame: usize, extent: f64, w: &[f64]) -> f64 {
+        reach_with_offset(&self.frame_reach[frame], &self.segments, frame, extent)
+            .iter()
+            .zip(w)
+            .map(|(r, w)| r * w)
+            .sum()
     }
 
     /// Number of joints.
@@ -408,6 +466,109 @@ impl Robot {
     }
 }
 
+/// `out[f][j]`: how far frame `f`'s origin moves per unit of joint `j` (see
+/// [`Robot::frame_reach`]). Joint `j` of segment `k` turns about frame `k + 1`'s origin; the
+/// distance from there to a frame `f > k + 1` is at most the sum of the segment origins'
+/// translations in between (and the strokes of prismatic joints there), whatever the joint
+/// values.
+fn frame_reach(segments: &[Segment], limits: &[(f64, f64)]) -> Vec<Vec<f64>> {
+    let mut out = vec![vec![0.0; limits.len()]; segments.len() + 1];
+    // The largest |value| of each segment's prismatic joint, 0 for other segments.
+    let mut slide = vec![0.0; segments.len()];
+    let mut joint = 0;
+    for (k, seg) in segments.iter().enumerate() {
+        match seg.motion {
+            Motion::Fixed => {}
+            Motion::Revolute(_) => joint += 1,
+            Motion::Prismatic(_) => {
+                let (lo, hi) = limits[joint];
+                slide[k] = lo.abs().max(hi.abs());
+                joint += 1;
+            }
+        }
+    }
+    let mut joint = 0;
+    for (k, seg) in segments.iter().enumerate() {
+        let j = match seg.motion {
+            Motion::Fixed => continue,
+            Motion::Revolute(_) | Motion::Prismatic(_) => {
+                joint += 1;
+                joint - 1
+            }
+        };
+        let prismatic = matches!(seg.motion, Motion::Prismatic(_));
+        let mut dist = 0.0;
+        for f in k + 1..=segments.len() {
+            if f > k + 1 {
+                dist += segments[f - 1].origin.translation.vector.norm() + slide[f - 1];
+            }
+            out[f][j] = if prismatic { 1.0 } else { dist };
+        }
+    }
+    out
+}
+
+/// The sweep bound of points within `extent` of frame `frame`'s origin: the frame's bound
+/// plus `extent` for every revolute joint upstream.
+fn reach_with_offset(frame: &[f64], segments: &[Segment], f: usize, extent: f64) -> Vec<f64> {
+    let mut out = frame.to_vec();
+    let mut joint = 0;
+    for (k, seg) in segments.iter().enumerate() {
+        match seg.motion {
+            Motion::Fixed => {}
+            Motion::Revolute(_) => {
+                if k < f {
+                    out[joint] += extent;
+                }
+                joint += 1;
+            }
+            Motion::Prismatic(_) => joint += 1,
+        }
+    }
+    out
+}
+
+/// Replaces each cylinder capped by two spheres of its radius centred on its end faces — how
+/// franka_description and others model a link — by the one capsule that is exactly their
+/// union: one narrow-phase test instead of three, and capsule tests are analytic.
+fn fuse_capsules(parts: Vec<(Geometry, Isometry3<f64>)>) -> Vec<(Geometry, Isometry3<f64>)> {
+    let mut used = vec![false; parts.len()];
+    let mut out = Vec::with_capacity(parts.len());
+    for (i, (g, pose)) in parts.iter().enumerate() {
+        let &Geometry::Cylinder { radius, length } = g else {
+            continue;
+        };
+        let tol = 1e-9 * (radius + length).max(1.0);
+        let end = |sign: f64| pose * nalgebra::Point3::new(0.0, 0.0, sign * length / 2.0);
+        let cap = |used: &[bool], at: nalgebra::Point3<f64>| {
+            parts.iter().enumerate().position(|(k, (h, p))| {
+                !used[k]
+                    && matches!(h, Geometry::Sphere { radius: rr } if (rr - radius).abs() <= tol)
+                    && (p.translation.vector - at.coords).norm() <= tol
+            })
+        };
+        let Some(a) = cap(&used, end(1.0)) else {
+            continue;
+        };
+        used[a] = true;
+        let Some(b) = cap(&used, end(-1.0)) else {
+            used[a] = false;
+            continue;
+        };
+        used[b] = true;
+        used[i] = true;
+        out.push((Geometry::Capsule { radius, length }, *pose));
+    }
+    out.extend(
+        parts
+            .into_iter()
+            .zip(used)
+            .filter(|(_, u)| !u)
+            .map(|(p, _)| p),
+    );
+    out
+}
+
 /// The motion of a joint below the tip held at 0 (or the limit nearest to 0).
 fn held_motion(j: &urdf_rs::Joint) -> Isometry3<f64> {
     let value = || {
@@ -434,6 +595,87 @@ mod tests {
 
     fn panda_path() -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/robots/panda.urdf")
+    }
+
+    #[test]
+    fn a_cylinder_capped_by_two_spheres_of_its_radius_becomes_one_capsule() {
+        let pose = Isometry3::new(Vector3::new(0.1, 0.0, 0.2), Vector3::new(0.3, 0.0, 0.0));
+        let cap = |z: f64, r: f64| {
+            (
+                Geometry::Sphere { radius: r },
+                Isometry3::from_parts(
+                    (pose * nalgebra::Point3::new(0.0, 0.0, z)).coords.into(),
+                    UnitQuaternion::identity(),
+                ),
+            )
+        };
+        let cyl = (
+            Geometry::Cylinder {
+                radius: 0.06,
+                length: 0.2,
+            },
+            pose,
+        );
+        let fused = fuse_capsules(vec![cap(0.1, 0.06), cyl.clone(), cap(-0.1, 0.06)]);
+        assert_eq!(
+            fused,
+            vec![(
+                Geometry::Capsule {
+                    radius: 0.06,
+                    length: 0.2
+                },
+                pose
+            )]
+        );
+        // Another radius, or a sphere off the end face: nothing is fused.
+        let parts = vec![cap(0.1, 0.05), cyl.clone(), cap(-0.1, 0.06)];
+        assert_eq!(fuse_capsules(parts.clone()).len(), 3);
+        let parts = vec![cap(0.12, 0.06), cyl, cap(-0.1, 0.06)];
+        assert_eq!(fuse_capsules(parts).len(), 3);
+        // The Panda's links are capsules now: 41 URDF collision elements, 19 shapes.
+        let r = Robot::from_urdf_file(
+            "p",
+            &panda_path(),
+            "panda_link0",
+            "panda_hand_tcp",
+            Isometry3::identity(),
+        )
+        .unwrap();
+        assert!(r.shapes.len() < 25, "{}", r.shapes.len());
+    }
+
+    #[test]
+    fn sweep_bounds_hold_for_random_joint_steps() {
+        use rand::{Rng, SeedableRng};
+        let r = Robot::from_urdf_file(
+            "p",
+            &panda_path(),
+            "panda_link0",
+            "panda_hand_tcp",
+            Isometry3::identity(),
+        )
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut fa, mut fb) = (Vec::new(), Vec::new());
+        for _ in 0..2000 {
+            let q: Vec<f64> = r
+                .bounds
+                .iter()
+                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                .collect();
+            let d: Vec<f64> = q.iter().map(|_| rng.random_range(-0.2..0.2)).collect();
+            let q2: Vec<f64> = q.iter().zip(&d).map(|(a, b)| a + b).collect();
+            r.frames(&q, &mut fa);
+            r.frames(&q2, &mut fb);
+            for (f, reach) in r.frame_reach.iter().enumerate() {
+                let moved = (fa[f].translation.vector - fb[f].translation.vector).norm();
+                let bound: f64 = reach.iter().zip(&d).map(|(r, d)| r * d.abs()).sum();
+                assert!(
+                    moved <= bound + 1e-12,
+                    "frame {f}: moved {moved} > bound {bound}"
+                );
+            }
+        }
     }
 
     #[test]

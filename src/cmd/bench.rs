@@ -1,0 +1,258 @@
+//! `relay bench motion SCENARIO`: single-arm planning time and success per planner over the
+//! scenario's queries (or seeded random valid queries when it lists none), and the collision
+//! checks per second of its scene. Every returned path is re-checked at a quarter of the
+//! scene's edge resolution; a path that fails the re-check counts as a failure.
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use motion::scene::{Scene, plan_joint_motion};
+use motion::{MotionCheck, PlannerConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use relay::scenario::{QueryGoal, Scenario};
+
+use crate::cli::CmdResult;
+
+/// Arguments of `relay bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+/// What to benchmark.
+#[derive(Debug, Subcommand)]
+pub enum BenchWhat {
+    /// Motion planning in a scenario's scene.
+    Motion(MotionBenchArgs),
+}
+
+/// Arguments of `relay bench motion`.
+#[derive(Debug, Args)]
+pub struct MotionBenchArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Planners to compare (OMPL class names or AStarGrid); repeat the flag for several
+    /// (default: the scenario's planner).
+    #[arg(long = "planner")]
+    pub planners: Vec<String>,
+    /// Queries per planner: the scenario's queries in turn, each run with its own seed.
+    #[arg(long, default_value_t = 100)]
+    pub queries: usize,
+    /// First seed; query i runs with seed + i.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Override the time limit per query (seconds).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Random configurations for the collision-check throughput.
+    #[arg(long, default_value_t = 100_000)]
+    pub checks: usize,
+    /// One JSON line per planner:
+    /// `{"scene","planner","queries","success_rate","median_ms","p95_ms","checks_per_s"}`.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One query: robot, start and joint goal.
+struct Query {
+    robot: String,
+    start: Vec<f64>,
+    goal: Vec<f64>,
+}
+
+/// Runs `relay bench`.
+pub fn run(args: &BenchArgs) -> CmdResult {
+    match &args.what {
+        BenchWhat::Motion(m) => motion(m),
+    }
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[i]
+}
+
+/// Seeded random valid joint vectors of `robot`.
+fn random_valid(scene: &Scene, robot: &str, rng: &mut ChaCha8Rng) -> anyhow::Result<Vec<f64>> {
+    let bounds = scene.joint_bounds(robot)?;
+    for _ in 0..100_000 {
+        let q: Vec<f64> = bounds
+            .lower()
+            .iter()
+            .zip(bounds.upper())
+            .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+            .collect();
+        if scene.is_valid(robot, &q)? {
+            return Ok(q);
+        }
+    }
+    bail!("robot '{robot}': no valid configuration in 100000 random samples")
+}
+
+fn queries(scenario: &Scenario, scene: &Scene, seed: u64) -> anyhow::Result<Vec<Query>> {
+    let mut out = Vec::new();
+    for (i, q) in scenario.queries.iter().enumerate() {
+        let goal = match &q.goal {
+            QueryGoal::Joints(g) => g.clone(),
+            QueryGoal::Pose(_) => bail!(
+                "{}: queries[{i}]: tool-pose goals are not benchmarked yet; give joint goals",
+                scenario.path.display()
+            ),
+        };
+        for (what, v) in [("start", &q.start), ("goal", &goal)] {
+            if !scene.is_valid(&q.robot, v)? {
+                bail!(
+                    "{}: queries[{i}].{what} is in collision",
+                    scenario.path.display()
+                );
+            }
+        }
+        out.push(Query {
+            robot: q.robot.clone(),
+            start: q.start.clone(),
+            goal,
+        });
+    }
+    if out.is_empty() {
+        let robot = scenario
+            .robots
+            .first()
+            .with_context(|| format!("{}: no robots", scenario.path.display()))?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for _ in 0..20 {
+            out.push(Query {
+                robot: robot.id.clone(),
+                start: random_valid(scene, &robot.id, &mut rng)?,
+                goal: random_valid(scene, &robot.id, &mut rng)?,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Validity checks per second of single random configurations of `robot` (VAMP's measure).
+fn checks_per_second(scene: &Scene, robot: &str, n: usize, seed: u64) -> anyhow::Result<f64> {
+    let bounds = scene.joint_bounds(robot)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    let states: Vec<Vec<f64>> = (0..n.max(1))
+        .map(|_| {
+            bounds
+                .lower()
+                .iter()
+                .zip(bounds.upper())
+                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                .collect()
+        })
+        .collect();
+    let t = Instant::now();
+    let mut valid = 0usize;
+    for q in &states {
+        valid += usize::from(scene.is_valid(robot, q)?);
+    }
+    let s = t.elapsed().as_secs_f64();
+    tracing::debug!(valid, n, "collision throughput sample");
+    Ok(states.len() as f64 / s)
+}
+
+fn motion(args: &MotionBenchArgs) -> CmdResult {
+    let scenario = Scenario::load(&args.scenario)?;
+    let scene = Arc::new(scenario.build_scene()?);
+    let queries = queries(&scenario, &scene, args.seed)?;
+    let planners = if args.planners.is_empty() {
+        vec![scenario.planner.name.clone()]
+    } else {
+        args.planners.clone()
+    };
+    let fine = scene.edge_resolution() / 4.0;
+    let checks_per_s = checks_per_second(&scene, &queries[0].robot, args.checks, args.seed)?;
+    let mut out = std::io::stdout().lock();
+    for name in &planners {
+        let mut config: PlannerConfig = scenario.planner.clone();
+        if *name != config.name {
+            // Another planner: keep the scenario's params that it also has (`range`, ...).
+            let dof = scene.dof(&queries[0].robot)?;
+            let info = motion::describe_planner(name, dof)?;
+            config.name = name.clone();
+            config
+                .params
+                .retain(|k, _| info.params.iter().any(|p| p.name == *k));
+        }
+        if let Some(t) = args.time_limit {
+            config.time_limit = t;
+        }
+        let bar = ProgressBar::new(args.queries as u64).with_style(
+            ProgressStyle::with_template("{msg} {bar:30} {pos}/{len} [{elapsed}]")
+                .expect("a valid template"),
+        );
+        bar.set_message(name.clone());
+        let mut times = Vec::with_capacity(args.queries);
+        let mut solved = 0usize;
+        let mut states_checked = 0u64;
+        for i in 0..args.queries {
+            let q = &queries[i % queries.len()];
+            config.seed = args.seed + i as u64;
+            let t = Instant::now();
+            let solution = plan_joint_motion(&scene, &q.robot, &q.start, &q.goal, &config)
+                .with_context(|| format!("{}: [planner]", scenario.path.display()))?;
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            states_checked += solution.stats.state_checks;
+            if let Some(path) = solution.outcome.exact_path() {
+                let ok = path.states().zip(path.states().skip(1)).all(|(a, b)| {
+                    matches!(
+                        scene.check_motion(&q.robot, a, b, fine),
+                        Ok(MotionCheck::Valid)
+                    )
+                });
+                if ok {
+                    solved += 1;
+                } else {
+                    tracing::warn!(planner = %name, query = i, "path fails the fine re-check");
+                }
+            }
+            times.push(ms);
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        times.sort_by(f64::total_cmp);
+        let median = percentile(&times, 0.5);
+        let p95 = percentile(&times, 0.95);
+        let rate = solved as f64 / args.queries.max(1) as f64;
+        if args.json {
+            writeln!(
+                out,
+                "{}",
+                serde_json::json!({
+                    "scene": scenario.name,
+                    "planner": name,
+                    "queries": args.queries,
+                    "success_rate": rate,
+                    "median_ms": median,
+                    "p95_ms": p95,
+                    "checks_per_s": checks_per_s,
+                })
+            )?;
+        } else {
+            writeln!(
+                out,
+                "{} {name}: {solved}/{} solved, median {median:.3} ms, p95 {p95:.3} ms, \
+                 {:.0} state checks per query; {:.0} collision checks/s",
+                scenario.name,
+                args.queries,
+                states_checked as f64 / args.queries.max(1) as f64,
+                checks_per_s
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
