@@ -10,6 +10,24 @@
 //! ...
 //! ```
 //!
+//! Measured (release, RRTConnect, 2 s per solve, 20 queries, seed 1; on the shared 2-core
+//! machine at a load average of 10-12, so the absolute times are inflated and noisy):
+//!
+//! | arms | queries in | prioritised median | centralised median | success (both) |
+//! |------|------------|--------------------|--------------------|----------------|
+//! | 2    | shared     | 1.96 ms            | 1.86 ms            | 1.0            |
+//! | 3    | shared     | 8.13 ms            | 8.95 ms            | 1.0            |
+//! | 4    | shared     | 13.5 ms            | 7.38 ms            | 1.0            |
+//! | 2    | exchange   | 11.7 ms            | 1.72 ms            | 1.0            |
+//! | 3    | exchange   | 27.9 ms            | 11.6 ms            | 1.0            |
+//! | 4    | exchange   | 36.1 ms            | 9.22 ms            | 1.0            |
+//!
+//! The centralised planner is not the slow baseline here: RRTConnect with whole-edge checks
+//! in one call into Rust connects most of these composite problems in a few edges, checking
+//! about as many arm states as the prioritised planner's one solve per arm; exchange queries
+//! make every prioritised move wait for a retreat (three solves instead of one). The thesis's
+//! 10x in favour of decoupled planning is not reproduced on this cell.
+//!
 //! `--time-limit` is the budget of each solve: a prioritised query makes one solve per arm (more
 //! with retreats), a centralised one a single solve over the composite space.
 use std::process::ExitCode;
