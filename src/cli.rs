@@ -23,6 +23,9 @@ pub enum Command {
     Joints(cmd::joints::JointsArgs),
     /// Plan a PDDL problem (IPC plan format; `--schedule` for a parallel schedule).
     Pddl(cmd::pddl::PddlCmdArgs),
+    /// Plan one arm in a scenario's scene to joint values or a tool pose; prints the timed
+    /// trajectory.
+    Motion(cmd::motion::MotionArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
 }
@@ -56,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Joints(args) => cmd::joints::run(args),
         Command::Pddl(args) => cmd::pddl::run(args),
         Command::Bench(args) => cmd::bench::run(args),
+        Command::Motion(args) => cmd::motion::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,247 @@
+//! `relay motion` and `relay bench motion` end to end: a timed trajectory that is valid in the
+//! scene and within the URDF's velocity limits, tool-pose goals, exit codes and errors.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use motion::MotionCheck;
+use relay::scenario::Scenario;
+
+const SHELVES: &str = "scenarios/panda_shelves.toml";
+const SHELVES_GOAL: &str = "2.029,0.0179,-2.4607,-1.6919,-1.2391,1.9765,2.0966";
+
+fn relay(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_relay"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run relay")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).expect("one JSON object")
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// The trajectory's samples as (t, q).
+fn samples(v: &serde_json::Value) -> Vec<(f64, Vec<f64>)> {
+    v["data"]["trajectory"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let q = s["q"].as_array().unwrap();
+            (
+                s["t"].as_f64().unwrap(),
+                q.iter().map(|x| x.as_f64().unwrap()).collect(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_joint_goal_gives_a_timed_trajectory_valid_in_the_scene_and_within_the_limits() {
+    let o = relay(&[
+        "motion",
+        SHELVES,
+        "--robot",
+        "panda",
+        "--to",
+        SHELVES_GOAL,
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["data"]["outcome"], "exact");
+    let s = samples(&v);
+    let scenario = Scenario::load(repo(SHELVES)).unwrap();
+    let scene = scenario.build_scene().unwrap();
+    let start = scenario.robots[0].start.clone().unwrap();
+    let goal: Vec<f64> = SHELVES_GOAL
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(s.first().unwrap().1, start);
+    assert_eq!(s.last().unwrap().1, goal);
+    let duration = v["data"]["duration"].as_f64().unwrap();
+    assert!((s.last().unwrap().0 - duration).abs() < 1e-9);
+    let segments: f64 = v["data"]["segment_durations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_f64().unwrap())
+        .sum();
+    assert!((segments - duration).abs() < 1e-9);
+    let vmax: Vec<f64> = scene
+        .chain("panda")
+        .unwrap()
+        .limits()
+        .iter()
+        .map(|l| l.velocity)
+        .collect();
+    for w in s.windows(2) {
+        let ((t0, a), (t1, b)) = (&w[0], &w[1]);
+        assert!(t1 > t0);
+        // Between samples the arm moves on the straight segment, checked finely.
+        assert_eq!(
+            scene.check_motion("panda", a, b, 0.005).unwrap(),
+            MotionCheck::Valid,
+            "{t0} -> {t1}"
+        );
+        for (j, (x, y)) in a.iter().zip(b).enumerate() {
+            let speed = (y - x).abs() / (t1 - t0);
+            assert!(
+                speed <= vmax[j] * (1.0 + 1e-6),
+                "joint {j}: {speed} > {}",
+                vmax[j]
+            );
+        }
+    }
+}
+
+#[test]
+fn a_tool_pose_goal_ends_at_the_pose() {
+    let o = relay(&[
+        "motion",
+        "scenarios/panda_cage.toml",
+        "--robot",
+        "panda",
+        "--to-pose",
+        "0.3,0.0,0.6,3.14159,0,0",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    let q = samples(&v).last().unwrap().1.clone();
+    let scene = Scenario::load(repo("scenarios/panda_cage.toml"))
+        .unwrap()
+        .build_scene()
+        .unwrap();
+    let tool = scene.link_pose("panda", &q, "panda_hand_tcp").unwrap();
+    assert!((tool.translation.vector - nalgebra::Vector3::new(0.3, 0.0, 0.6)).norm() < 1e-4);
+    let want = nalgebra::UnitQuaternion::from_euler_angles(3.14159, 0.0, 0.0);
+    assert!(tool.rotation.angle_to(&want) < 1e-3);
+}
+
+#[test]
+fn bad_goals_are_errors_that_say_why() {
+    let o = relay(&[
+        "motion",
+        SHELVES,
+        "--robot",
+        "panda",
+        "--to-pose",
+        "2,0,0.5,0,0,0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("out of reach"), "{}", stderr(&o));
+    // Arm stretched down through the table.
+    let o = relay(&[
+        "motion",
+        SHELVES,
+        "--robot",
+        "panda",
+        "--to",
+        "0,1.5,0,-0.5,0,1.5,0.785",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("obstacle table"), "{}", stderr(&o));
+    let o = relay(&["motion", SHELVES, "--robot", "panda", "--to", "0,0,0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("7 joints"), "{}", stderr(&o));
+    let o = relay(&["motion", SHELVES, "--robot", "ur5", "--to", "0,0,0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("unknown robot 'ur5'"), "{}", stderr(&o));
+    let o = relay(&[
+        "motion",
+        SHELVES,
+        "--robot",
+        "panda",
+        "--to",
+        SHELVES_GOAL,
+        "--planner",
+        "RRTfast",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("RRTConnect"),
+        "the error lists the planners: {}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn no_path_within_the_budget_exits_1() {
+    // One RRTConnect iteration cannot get through the cage.
+    let text = std::fs::read_to_string(repo("scenarios/panda_cage.toml"))
+        .unwrap()
+        .replace("../assets", &repo("assets").display().to_string())
+        .replace(
+            "params = { range = 1.0 }",
+            "params = { range = 1.0 }\ntermination = { max_iterations = 1 }",
+        );
+    let dir = std::env::temp_dir().join(format!("relay-motion-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cage.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = relay(&[
+        "motion",
+        path.to_str().unwrap(),
+        "--robot",
+        "panda",
+        "--to",
+        "2.35,1.0,0.0,-0.8,0.0,2.5,0.785",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+}
+
+#[test]
+fn bench_motion_prints_one_json_line_per_planner() {
+    let o = relay(&[
+        "bench",
+        "motion",
+        SHELVES,
+        "--planner",
+        "RRTConnect",
+        "--planner",
+        "RRTstar",
+        "--queries",
+        "3",
+        "--time-limit",
+        "0.2",
+        "--checks",
+        "1000",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    for (l, name) in lines.iter().zip(["RRTConnect", "RRTstar"]) {
+        assert_eq!(l["scene"], "panda_shelves");
+        assert_eq!(l["planner"], name);
+        assert_eq!(l["queries"], 3);
+        let rate = l["success_rate"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&rate));
+        assert!(l["median_ms"].as_f64().unwrap() > 0.0);
+        assert!(l["p95_ms"].as_f64().unwrap() >= l["median_ms"].as_f64().unwrap());
+        assert!(l["checks_per_s"].as_f64().unwrap() > 0.0);
+    }
+    let o = relay(&["bench", "motion", "scenarios/nothing.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("scenarios/nothing.toml"),
+        "{}",
+        stderr(&o)
+    );
+}
