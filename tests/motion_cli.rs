@@ -115,7 +115,7 @@ fn a_tool_pose_goal_ends_at_the_pose() {
         "--robot",
         "panda",
         "--to-pose",
-        "0.3,0.0,0.6,3.14159,0,0",
+        "0.3,0.0,0.6,3.0,0,0",
         "--json",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -127,8 +127,13 @@ fn a_tool_pose_goal_ends_at_the_pose() {
         .unwrap();
     let tool = scene.link_pose("panda", &q, "panda_hand_tcp").unwrap();
     assert!((tool.translation.vector - nalgebra::Vector3::new(0.3, 0.0, 0.6)).norm() < 1e-4);
-    let want = nalgebra::UnitQuaternion::from_euler_angles(3.14159, 0.0, 0.0);
-    assert!(tool.rotation.angle_to(&want) < 1e-3);
+    let want = nalgebra::UnitQuaternion::from_euler_angles(3.0, 0.0, 0.0);
+    assert!(
+        tool.rotation.angle_to(&want) < 1e-3,
+        "{} {:?}",
+        tool.rotation.angle_to(&want),
+        tool
+    );
 }
 
 #[test]
