@@ -293,3 +293,56 @@ fn exchange_queries_put_each_tool_where_the_next_one_starts() {
         }
     }
 }
+
+#[test]
+fn two_pandas_exchanging_places_both_ways_rechecked_finely() {
+    use motion::multi::{QuerySpace, random_queries};
+    let ids = ["arm0", "arm1"];
+    let cell = || panda_cell(PANDA, 2).unwrap();
+    let base = cell();
+    let (start, goal) = random_queries(&base, &ids, 1, 21, QuerySpace::Exchange)
+        .unwrap()
+        .remove(0);
+    let at_start = || {
+        let mut s = cell();
+        for (id, q) in ids.iter().zip(&start) {
+            s.set_configuration(id, q).unwrap();
+        }
+        s
+    };
+    let mut c = config(8);
+    c.time_limit = 5.0;
+
+    let mut scene = Arc::new(at_start());
+    let moves: Vec<Move> = ids
+        .iter()
+        .zip(&goal)
+        .map(|(id, g)| Move::joints(*id, g.clone()))
+        .collect();
+    let out = plan_prioritised(&mut scene, &moves, &PrioritisedOptions::default(), &c).unwrap();
+    assert!(out.is_complete(), "{out:?}");
+    // arm0's goal is where arm1's tool starts: arm1 has to make way first.
+    assert!(out.retreats().count() >= 1, "{out:?}");
+    recheck(at_start, &out.motions);
+    for (id, g) in ids.iter().zip(&goal) {
+        assert_eq!(scene.configuration(id).unwrap(), g.as_slice());
+    }
+
+    let scene = Arc::new(at_start());
+    let plan = plan_centralised(&scene, &ids, &goal, &c).unwrap();
+    let path = plan
+        .solution
+        .outcome
+        .exact_path()
+        .expect("a centralised path");
+    let fine = scene.edge_resolution() / 4.0;
+    for (a, b) in path.states().zip(path.states().skip(1)) {
+        assert_eq!(
+            scene.check_motion_together(&ids, a, b, fine).unwrap(),
+            motion::MotionCheck::Valid
+        );
+    }
+    // Same seed, same centralised path.
+    let again = plan_centralised(&scene, &ids, &goal, &c).unwrap();
+    assert_eq!(again.solution.outcome, plan.solution.outcome);
+}
