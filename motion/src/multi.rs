@@ -169,6 +169,10 @@ pub struct PrioritisedOptions {
     pub retreat_tries: usize,
     /// Seed of the retreat sampling. (default: 0)
     pub seed: u64,
+    /// The share of the planner's time limit given to a motion's first attempt, before the
+    /// arms in its way are looked for; when no retreat helps, a last attempt gets the whole
+    /// time limit. 1: no short first attempt. (default: 0.25)
+    pub first_attempt: f64,
 }
 
 impl Default for PrioritisedOptions {
@@ -179,6 +183,7 @@ impl Default for PrioritisedOptions {
             retreat_samples: 200,
             retreat_tries: 4,
             seed: 0,
+            first_attempt: 0.25,
         }
     }
 }
@@ -334,6 +339,12 @@ impl Prioritised<'_> {
             .cloned()
             .collect();
         let mut outcome = "invalid_goal";
+        // A short first attempt when retreats may follow (the whole budget otherwise).
+        let short = self.options.retreats && self.options.first_attempt < 1.0;
+        let mut first = self.config.clone();
+        if short {
+            first.time_limit *= self.options.first_attempt;
+        }
         if !free.is_empty() {
             let sol = plan_ignoring(
                 self.scene,
@@ -341,7 +352,7 @@ impl Prioritised<'_> {
                 &start,
                 Goal::States(free.clone()),
                 &[],
-                self.config,
+                &first,
             )?;
             if let PlanOutcome::Exact(path) = sol.outcome {
                 self.push(r, MotionKind::Motion, i, path)?;
@@ -384,6 +395,21 @@ impl Prioritised<'_> {
             if self.clear_the_way(i, r, &start, &goals, &blockers)? {
                 return Ok(None);
             }
+        }
+        if short && !free.is_empty() {
+            let sol = plan_ignoring(
+                self.scene,
+                r,
+                &start,
+                Goal::States(free.clone()),
+                &[],
+                self.config,
+            )?;
+            if let PlanOutcome::Exact(path) = sol.outcome {
+                self.push(r, MotionKind::Motion, i, path)?;
+                return Ok(None);
+            }
+            outcome = sol.outcome.name();
         }
         Ok(Some(SequenceFailure::NoPath {
             request: i,
@@ -537,6 +563,12 @@ pub fn plan_prioritised(
     config: &PlannerConfig,
 ) -> Result<SequenceOutcome, SceneError> {
     scene_mut(scene)?;
+    if !(options.first_attempt > 0.0 && options.first_attempt <= 1.0) {
+        return Err(SceneError::InvalidArgument(format!(
+            "first_attempt must be in (0, 1], not {}",
+            options.first_attempt
+        )));
+    }
     for mv in moves {
         let dof = scene.dof(&mv.robot)?;
         match &mv.target {

@@ -346,3 +346,32 @@ fn two_pandas_exchanging_places_both_ways_rechecked_finely() {
     let again = plan_centralised(&scene, &ids, &goal, &c).unwrap();
     assert_eq!(again.solution.outcome, plan.solution.outcome);
 }
+
+#[test]
+fn an_idle_arm_across_the_movers_only_way_retreats_first() {
+    // a swings from +y to -y; its joints cannot wrap, so it must pass +x, where b lies
+    // stretched towards it. a's goal itself is free.
+    let goal = [-FRAC_PI_2, 0.0, 0.0];
+    let mut scene = Arc::new(planar_pair());
+    assert!(scene.is_valid("a", &goal).unwrap());
+    let mut c = config(3);
+    c.time_limit = 0.5;
+    let out = plan_prioritised(
+        &mut scene,
+        &[Move::joints("a", goal)],
+        &PrioritisedOptions::default(),
+        &c,
+    )
+    .unwrap();
+    assert!(out.is_complete(), "{out:?}");
+    let kinds: Vec<(&str, MotionKind)> = out
+        .motions
+        .iter()
+        .map(|m| (m.robot.as_str(), m.kind))
+        .collect();
+    assert_eq!(
+        kinds,
+        [("b", MotionKind::Retreat), ("a", MotionKind::Motion)]
+    );
+    recheck(planar_pair, &out.motions);
+}
