@@ -15,6 +15,7 @@ both solve).
 
 Configurations compared (all greedy with the FF heuristic):
   taskplan  : --search lazy-gbfs --heuristic hff   (Fast Downward's lazy greedy FF, boosted preferred ops)
+  taskplan-plus1: --search lazy-gbfs --heuristic hff-plus1 (the same with every cost + 1, as LAMA)
   taskplan-ehc: --search ehc --heuristic hff       (FF's enforced hill-climbing + GBFS fallback)
   pyperplan : -s gbf -H hff                        (greedy best-first with h_FF)
   fd        : --evaluator h=ff() --search lazy_greedy([h],preferred=[h])
@@ -51,9 +52,9 @@ def run(cmd, limit, cwd):
         return None, "", limit
 
 
-def ours(search):
+def ours(search, heuristic="hff"):
     def go(dom, prob, limit, tmp):
-        rc, out, dt = run([OURS, dom, prob, "--search", search, "--heuristic", "hff", "--validate", "--time-limit", str(limit)], limit + 5, tmp)
+        rc, out, dt = run([OURS, dom, prob, "--search", search, "--heuristic", heuristic, "--validate", "--time-limit", str(limit)], limit + 5, tmp)
         m = re.search(r"; cost = (\d+)", out)
         e = re.search(r"expanded (\d+)", out)
         ok = rc == 0 and m and "plan valid" in out
@@ -89,7 +90,7 @@ def main():
     ap.add_argument("--json", help="also write one JSON line per (problem, planner) to this file")
     a = ap.parse_args()
     rows = []
-    planners = [("taskplan", ours("lazy-gbfs")), ("taskplan-ehc", ours("ehc")), ("pyperplan", pyperplan), ("fd", fast_downward)]
+    planners = [("taskplan", ours("lazy-gbfs")), ("taskplan-plus1", ours("lazy-gbfs", "hff-plus1")), ("taskplan-ehc", ours("ehc")), ("pyperplan", pyperplan), ("fd", fast_downward)]
     tmp = os.path.join("/tmp", "taskplan-bench")
     os.makedirs(tmp, exist_ok=True)
     totals = {n: [0, 0.0] for n, _ in planners}

@@ -190,6 +190,17 @@ fn relay_pddl_falls_back_to_the_snap_planner_when_compression_has_no_plan() {
 }
 
 #[test]
+fn the_snap_planner_needs_a_positive_epsilon() {
+    let (_, _, t) = load("matchcellar/domain.pddl", "matchcellar/problem-one.pddl");
+    let mut opts = ScheduleOptions::for_task(&t);
+    opts.epsilon = 0.0;
+    let e = plan_concurrent(&t, &opts, &Limits::default(), &mut SearchStats::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("epsilon"), "{e}");
+}
+
+#[test]
 fn the_snap_planner_is_deterministic() {
     let (_, _, a) = solve("matchcellar/problem-two-hands.pddl");
     let (_, _, b) = solve("matchcellar/problem-two-hands.pddl");

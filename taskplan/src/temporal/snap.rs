@@ -284,15 +284,22 @@ fn interfere(a: &(Vec<FactId>, Vec<FactId>), b: &(Vec<FactId>, Vec<FactId>)) -> 
 }
 
 /// Plans `task` with the snap-action search and returns a timed plan (see the module docs).
-/// Deterministic: the same task gives the same schedule.
+/// Deterministic: the same task gives the same schedule. `opts.epsilon` must be positive
+/// ([`ScheduleOptions::for_task`] gives 0.001 for durative tasks); `opts.resource_types` is
+/// not used (resources are whatever the actions' conditions and effects say).
 pub fn plan(
     task: &Task,
     opts: &ScheduleOptions,
     limits: &Limits,
     stats: &mut SearchStats,
 ) -> Result<TemporalOutcome, Error> {
-    let snap = SnapTask::new(task, opts)?;
     let eps = opts.epsilon;
+    if !(eps > 0.0 && eps.is_finite()) {
+        return Err(Error::Config(format!(
+            "the temporal planner needs a positive epsilon (the PDDL 2.1 separation), got {eps}"
+        )));
+    }
+    let snap = SnapTask::new(task, opts)?;
     let mut h = HFf::new(&snap.task);
     let tt: Vec<Option<(Vec<FactId>, Vec<FactId>)>> = snap
         .timed
