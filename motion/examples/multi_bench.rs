@@ -11,16 +11,17 @@
 //! ```
 //!
 //! Measured (release, RRTConnect, 2 s per solve, 20 queries, seed 1; on the shared 2-core
-//! machine at a load average of 10-12, so the absolute times are inflated and noisy):
+//! machine at a load average of 6-7, so the absolute times are inflated and noisy — an
+//! earlier run at load 10-12 gave 1.5-2x these times and the same picture):
 //!
 //! | arms | queries in | prioritised median | centralised median | success (both) |
 //! |------|------------|--------------------|--------------------|----------------|
-//! | 2    | shared     | 1.96 ms            | 1.86 ms            | 1.0            |
-//! | 3    | shared     | 8.13 ms            | 8.95 ms            | 1.0            |
-//! | 4    | shared     | 13.5 ms            | 7.38 ms            | 1.0            |
-//! | 2    | exchange   | 11.7 ms            | 1.72 ms            | 1.0            |
-//! | 3    | exchange   | 27.9 ms            | 11.6 ms            | 1.0            |
-//! | 4    | exchange   | 36.1 ms            | 9.22 ms            | 1.0            |
+//! | 2    | shared     | 1.32 ms            | 1.12 ms            | 1.0            |
+//! | 3    | shared     | 6.05 ms            | 4.23 ms            | 1.0            |
+//! | 4    | shared     | 9.08 ms            | 6.65 ms            | 1.0            |
+//! | 2    | exchange   | 6.96 ms            | 1.37 ms            | 1.0            |
+//! | 3    | exchange   | 16.3 ms            | 6.02 ms            | 1.0            |
+//! | 4    | exchange   | 23.5 ms            | 7.06 ms            | 1.0            |
 //!
 //! The centralised planner is not the slow baseline here: RRTConnect with whole-edge checks
 //! in one call into Rust connects most of these composite problems in a few edges, checking
