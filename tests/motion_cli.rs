@@ -250,3 +250,42 @@ fn bench_motion_prints_one_json_line_per_planner() {
         stderr(&o)
     );
 }
+
+#[test]
+fn bench_motion_arms_prints_one_json_line_per_mode() {
+    let o = relay(&[
+        "bench",
+        "motion",
+        "scenarios/panda_cell4.toml",
+        "--arms",
+        "2",
+        "--queries",
+        "2",
+        "--time-limit",
+        "1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let modes: Vec<&str> = lines.iter().map(|l| l["mode"].as_str().unwrap()).collect();
+    assert_eq!(modes, ["prioritised", "centralised"]);
+    for l in &lines {
+        assert_eq!(l["scene"], "panda_cell4");
+        assert_eq!(l["arms"], 2);
+        assert_eq!(l["queries"], 2);
+        assert!((0.0..=1.0).contains(&l["success_rate"].as_f64().unwrap()));
+        assert!(l["median_ms"].as_f64().unwrap() > 0.0);
+    }
+    let o = relay(&[
+        "bench",
+        "motion",
+        "scenarios/panda_table.toml",
+        "--arms",
+        "2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("has 1 robots"), "{}", stderr(&o));
+}

@@ -11,6 +11,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use motion::multi::{Mode, QuerySpace, compare_modes_in};
 use motion::scene::{Scene, plan_joint_motion};
 use motion::{MotionCheck, PlannerConfig};
 use rand::{Rng, SeedableRng};
@@ -54,8 +55,18 @@ pub struct MotionBenchArgs {
     /// Random configurations for the collision-check throughput.
     #[arg(long, default_value_t = 100_000)]
     pub checks: usize,
+    /// Compare prioritised and centralised multi-arm planning on the scenario's first N
+    /// robots (seeded random start/goal pairs; the other robots stand still) instead.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=8))]
+    pub arms: Option<u16>,
+    /// With `--arms`: where the queries put the tools — `shared` (over the arms' shared
+    /// workspace), `exchange` (each goal where the next arm's tool starts) or `anywhere`.
+    #[arg(long, default_value = "shared")]
+    pub queries_in: String,
     /// One JSON line per planner:
-    /// `{"scene","planner","queries","success_rate","median_ms","p95_ms","checks_per_s"}`.
+    /// `{"scene","planner","queries","success_rate","median_ms","p95_ms","checks_per_s"}`;
+    /// with `--arms`, one per mode:
+    /// `{"scene","arms","mode","queries","success_rate","median_ms"}`.
     #[arg(long)]
     pub json: bool,
 }
@@ -164,7 +175,76 @@ fn checks_per_second(scene: &Scene, robot: &str, n: usize, seed: u64) -> anyhow:
     Ok(states.len() as f64 / s)
 }
 
+fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
+    let scenario = Scenario::load(&args.scenario)?;
+    let file = args.scenario.display();
+    if scenario.robots.len() < arms {
+        bail!(
+            "{file}: --arms {arms}: the scenario has {} robots",
+            scenario.robots.len()
+        );
+    }
+    let space = match args.queries_in.as_str() {
+        "shared" => QuerySpace::Shared,
+        "exchange" => QuerySpace::Exchange,
+        "anywhere" => QuerySpace::Anywhere,
+        other => bail!("--queries-in: '{other}' is not one of shared, exchange, anywhere"),
+    };
+    let mut scene = Arc::new(scenario.build_scene()?);
+    let ids: Vec<&str> = scenario.robots[..arms]
+        .iter()
+        .map(|r| r.id.as_str())
+        .collect();
+    let mut config = scenario.planner.clone();
+    if let Some(p) = args.planners.first() {
+        config.name = p.clone();
+    }
+    if let Some(t) = args.time_limit {
+        config.time_limit = t;
+    }
+    config.seed = args.seed;
+    let reports = compare_modes_in(&mut scene, &ids, args.queries, args.seed, space, &config)
+        .with_context(|| format!("{file}: --arms {arms}"))?;
+    let mut out = std::io::stdout().lock();
+    for r in reports {
+        let mode = match r.mode {
+            Mode::Prioritised => "prioritised",
+            Mode::Centralised => "centralised",
+        };
+        if args.json {
+            writeln!(
+                out,
+                "{}",
+                serde_json::json!({
+                    "scene": scenario.name,
+                    "arms": r.arms,
+                    "mode": mode,
+                    "queries": r.queries,
+                    "success_rate": r.success_rate,
+                    "median_ms": r.median_ms,
+                })
+            )?;
+        } else {
+            writeln!(
+                out,
+                "{} {} arms {mode} ({}): {:.0}% of {} solved, median {:.3} ms",
+                scenario.name,
+                r.arms,
+                config.name,
+                r.success_rate * 100.0,
+                r.queries,
+                r.median_ms
+            )?;
+        }
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
 fn motion(args: &MotionBenchArgs) -> CmdResult {
+    if let Some(arms) = args.arms {
+        return multi(args, usize::from(arms));
+    }
     let scenario = Scenario::load(&args.scenario)?;
     let scene = Arc::new(scenario.build_scene()?);
     let queries = queries(&scenario, &scene, args.seed)?;
