@@ -190,6 +190,54 @@ fn relay_pddl_falls_back_to_the_snap_planner_when_compression_has_no_plan() {
 }
 
 #[test]
+fn every_small_match_cellar_gets_a_valid_timed_plan() {
+    // 1-4 fuses, 1-2 hands, as many matches as fuses: always solvable; every timed plan must
+    // pass the validator, mend each fuse once, and respect the one-hand-one-mend bound
+    let (d, _) = taskplan::cli::load(
+        &common::fixture("matchcellar/domain.pddl"),
+        &common::fixture("matchcellar/problem-one.pddl"),
+    )
+    .unwrap();
+    for fuses in 1..=4usize {
+        for hands in 1..=2usize {
+            let objs = |p: &str, n: usize| (1..=n).map(|i| format!("{p}{i}")).collect::<Vec<_>>();
+            let (ms, fs, hs) = (objs("m", fuses), objs("f", fuses), objs("h", hands));
+            let text = format!(
+                "(define (problem g) (:domain match-cellar) (:objects {} - match {} - fuse {} - hand)
+                   (:init {} {}) (:goal (and {})))",
+                ms.join(" "),
+                fs.join(" "),
+                hs.join(" "),
+                ms.iter().map(|m| format!("(unused {m})")).collect::<String>(),
+                hs.iter().map(|h| format!("(free {h})")).collect::<String>(),
+                fs.iter().map(|f| format!("(mended {f})")).collect::<String>(),
+            );
+            let p = taskplan::pddl::parse_problem("g.pddl", &text).unwrap();
+            let t = taskplan::ground::ground(&d, &p, &Default::default()).unwrap();
+            let opts = ScheduleOptions::for_task(&t);
+            let TemporalOutcome::Solved(sch) =
+                plan_concurrent(&t, &opts, &Limits::default(), &mut SearchStats::default())
+                    .unwrap()
+            else {
+                panic!("{fuses} fuses, {hands} hands: no timed plan")
+            };
+            let v = validate_schedule(&d, &p, &sch, opts.epsilon).unwrap();
+            assert!(v.is_valid(), "{fuses} fuses, {hands} hands: {v}\n{sch}");
+            let mends = sch
+                .steps
+                .iter()
+                .filter(|s| s.step.action == "mend-fuse")
+                .count();
+            assert_eq!(mends, fuses, "{sch}");
+            println!("{fuses} fuses, {hands} hands: makespan {:.3}", sch.makespan);
+            // rounds of at most `hands` mends of 5 s each, and a burning match past the last
+            let rounds = fuses.div_ceil(hands) as f64;
+            assert!(sch.makespan >= 5.0 * rounds, "{sch}");
+        }
+    }
+}
+
+#[test]
 fn the_snap_planner_needs_a_positive_epsilon() {
     let (_, _, t) = load("matchcellar/domain.pddl", "matchcellar/problem-one.pddl");
     let mut opts = ScheduleOptions::for_task(&t);
