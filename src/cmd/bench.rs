@@ -175,6 +175,19 @@ fn checks_per_second(scene: &Scene, robot: &str, n: usize, seed: u64) -> anyhow:
     Ok(states.len() as f64 / s)
 }
 
+/// Switches `config` to planner `name`, keeping the scenario's params that it also has
+/// (`range`, ...).
+fn retarget(config: &mut PlannerConfig, name: &str, dof: usize) -> anyhow::Result<()> {
+    if config.name != name {
+        let info = motion::describe_planner(name, dof)?;
+        config.name = name.to_owned();
+        config
+            .params
+            .retain(|k, _| info.params.iter().any(|p| p.name == *k));
+    }
+    Ok(())
+}
+
 fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
     let scenario = Scenario::load(&args.scenario)?;
     let file = args.scenario.display();
@@ -197,7 +210,8 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
         .collect();
     let mut config = scenario.planner.clone();
     if let Some(p) = args.planners.first() {
-        config.name = p.clone();
+        let dof = scene.dof(ids[0])?;
+        retarget(&mut config, p, dof)?;
     }
     if let Some(t) = args.time_limit {
         config.time_limit = t;
@@ -258,15 +272,7 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
     let mut out = std::io::stdout().lock();
     for name in &planners {
         let mut config: PlannerConfig = scenario.planner.clone();
-        if *name != config.name {
-            // Another planner: keep the scenario's params that it also has (`range`, ...).
-            let dof = scene.dof(&queries[0].robot)?;
-            let info = motion::describe_planner(name, dof)?;
-            config.name = name.clone();
-            config
-                .params
-                .retain(|k, _| info.params.iter().any(|p| p.name == *k));
-        }
+        retarget(&mut config, name, scene.dof(&queries[0].robot)?)?;
         if let Some(t) = args.time_limit {
             config.time_limit = t;
         }

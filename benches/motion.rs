@@ -1,0 +1,68 @@
+//! Single-arm planning in the shipped VAMP scenes (`scenarios/panda_cage.toml`,
+//! `scenarios/panda_shelves.toml`): RRTConnect, range 1.0, each iteration one query with the
+//! next seed, paths certified as the scenarios ask (`edge_tolerance`), beside the same queries
+//! with the discrete edge check only; and collision checks per second of random
+//! configurations in each scene (criterion's elements/s). `relay bench motion` reports the
+//! medians, p95s and success rates of the same queries.
+use std::hint::black_box;
+use std::path::Path;
+use std::sync::Arc;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use motion::scene::plan_joint_motion;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use relay::scenario::{QueryGoal, Scenario};
+
+fn bench(c: &mut Criterion) {
+    for name in ["panda_cage", "panda_shelves"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{name}.toml"));
+        let scenario = Scenario::load(&path).expect("the scenario loads");
+        let q = &scenario.queries[0];
+        let QueryGoal::Joints(goal) = &q.goal else {
+            panic!("{name}: a joint goal");
+        };
+        let certified = Arc::new(scenario.build_scene().expect("the scene builds"));
+        let mut plain = scenario.build_scene().expect("the scene builds");
+        plain.set_edge_tolerance(None).expect("no tolerance");
+        let plain = Arc::new(plain);
+        let mut g = c.benchmark_group(format!("motion/{name}"));
+        g.sample_size(50);
+        for (label, scene) in [("certified", &certified), ("discrete", &plain)] {
+            let mut seed = 0;
+            g.bench_function(format!("RRTConnect/{label}"), |b| {
+                b.iter(|| {
+                    let mut config = scenario.planner.clone();
+                    config.seed = seed;
+                    seed += 1;
+                    black_box(plan_joint_motion(scene, &q.robot, &q.start, goal, &config))
+                })
+            });
+        }
+        let bounds = plain.joint_bounds(&q.robot).expect("the robot");
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let states: Vec<Vec<f64>> = (0..1000)
+            .map(|_| {
+                bounds
+                    .lower()
+                    .iter()
+                    .zip(bounds.upper())
+                    .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                    .collect()
+            })
+            .collect();
+        g.throughput(Throughput::Elements(states.len() as u64));
+        g.bench_function("is_valid", |b| {
+            b.iter(|| {
+                states
+                    .iter()
+                    .filter(|s| plain.is_valid(&q.robot, s).expect("valid input"))
+                    .count()
+            })
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
