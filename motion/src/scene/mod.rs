@@ -31,7 +31,7 @@ mod pose;
 mod query;
 mod robot;
 
-use std::collections::HashSet;
+use hashbrown::HashSet;
 use std::fmt;
 use std::path::Path;
 
