@@ -520,6 +520,54 @@ fn planned_panda_motion_around_a_box_is_valid_when_rechecked_densely() {
     assert!(plan_joint_motion(&scene, "panda", &start[..6], &goal, &config).is_err());
 }
 
+#[test]
+fn with_an_edge_tolerance_every_planned_edge_is_certified() {
+    // A coarse discrete resolution lets paths clip the thin plates between two checked states;
+    // with a tolerance the scene certifies (repairs, or re-plans) every returned path.
+    let mut s = panda_scene();
+    let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
+    for (i, dz) in [-0.1, 0.0, 0.1].iter().enumerate() {
+        s.add_obstacle(
+            &format!("plate{i}"),
+            Geometry::cuboid(0.3, 0.004, 0.05),
+            Isometry3::translation(
+                hand.translation.x,
+                hand.translation.y,
+                hand.translation.z + dz,
+            ),
+        )
+        .unwrap();
+    }
+    s.set_edge_resolution(0.3).unwrap();
+    s.set_edge_tolerance(Some(0.02)).unwrap();
+    let scene = Arc::new(s);
+    let (start, goal) = (with_q1(-1.2), with_q1(1.2));
+    let mut solved = 0;
+    for seed in 0..10 {
+        let mut config = PlannerConfig::new("RRTConnect");
+        config.seed = seed;
+        config.time_limit = 5.0;
+        let solution = plan_joint_motion(&scene, "panda", &start, &goal, &config).unwrap();
+        let Some(path) = solution.outcome.exact_path() else {
+            continue;
+        };
+        solved += 1;
+        assert_eq!(path.state(0), &start);
+        assert_eq!(path.state(path.len() - 1), &goal);
+        for (a, b) in path.states().zip(path.states().skip(1)) {
+            assert_eq!(
+                scene.check_motion_certified("panda", a, b, 0.02).unwrap(),
+                MotionCheck::Valid
+            );
+            assert_eq!(
+                scene.check_motion("panda", a, b, 0.002).unwrap(),
+                MotionCheck::Valid
+            );
+        }
+    }
+    assert!(solved >= 8, "{solved} of 10 seeds solved");
+}
+
 /// A tetrahedron's surface as a triangle mesh.
 fn tetra_surface(size: f64) -> Geometry {
     Geometry::TriangleMesh {

@@ -38,9 +38,11 @@ const CERTIFY_ATTEMPTS: u64 = 4;
 /// test and discrete whole-edge check for the planner. When the scene has an
 /// [`Scene::edge_tolerance`], every edge of the returned path is then proven free with
 /// [`Scene::check_motion_certified`]; a path that fails (it grazes something between two
-/// checked states, or passes within the tolerance of it) is dropped and the query planned
-/// again with the next seed, up to [`CERTIFY_ATTEMPTS`] times within the time limit; if none
-/// certifies, the outcome is [`PlanOutcome::Timeout`]. `start` is checked here; goal states
+/// checked states, or passes within the tolerance of it) has each failing edge re-planned on
+/// its own (RRTConnect, at most a quarter of the time limit or 0.2 s, which may run past the
+/// time limit) and spliced in; if that fails too the query is planned again with the next
+/// seed, up to [`CERTIFY_ATTEMPTS`] times within the time limit; if none certifies, the
+/// outcome is [`PlanOutcome::Timeout`]. `start` is checked here; goal states
 /// are checked by the caller.
 pub(crate) fn plan_goal(
     scene: &Arc<Scene>,
@@ -92,14 +94,14 @@ pub(crate) fn plan_goal(
         let Some(path) = solution.outcome.exact_path() else {
             return Ok(solution);
         };
-        let certified = path.states().zip(path.states().skip(1)).all(|(a, b)| {
-            matches!(
-                scene.check_motion_certified_index(r, a, b, tolerance),
-                MotionCheck::Valid
-            )
-        });
-        if certified {
-            return Ok(solution);
+        let repair_budget = (0.25 * config.time_limit).min(0.2);
+        match certify_or_repair(scene, r, path, tolerance, &cfg, repair_budget)? {
+            Some(None) => return Ok(solution),
+            Some(Some(repaired)) => {
+                solution.outcome = PlanOutcome::Exact(repaired);
+                return Ok(solution);
+            }
+            None => {}
         }
         tracing::debug!(attempt, "path failed certification; planning again");
         solution.outcome = PlanOutcome::Timeout;
@@ -109,6 +111,73 @@ pub(crate) fn plan_goal(
         }
     }
     Ok(last.expect("at least one attempt"))
+}
+
+/// Certifies every edge of `path` within `tolerance`. An edge that fails is planned again on
+/// its own — RRTConnect from its start to its end within `budget` seconds, the scene's
+/// discrete checks — and the sub-path spliced in if every one of its edges certifies.
+/// `Some(None)`: the path certifies as it is; `Some(Some(p))`: the repaired path; `None`: an
+/// edge could not be repaired.
+fn certify_or_repair(
+    scene: &Arc<Scene>,
+    r: usize,
+    path: &crate::Path,
+    tolerance: f64,
+    config: &PlannerConfig,
+    budget: f64,
+) -> Result<Option<Option<crate::Path>>, SceneError> {
+    let certified = |a: &[f64], b: &[f64]| {
+        scene.check_motion_certified_index(r, a, b, tolerance) == MotionCheck::Valid
+    };
+    let edges: Vec<(usize, bool)> = path
+        .states()
+        .zip(path.states().skip(1))
+        .enumerate()
+        .map(|(i, (a, b))| (i, certified(a, b)))
+        .collect();
+    if edges.iter().all(|(_, ok)| *ok) {
+        return Ok(Some(None));
+    }
+    let bounds = scene.joint_bounds(&scene.robots[r].id)?;
+    let resolution = scene.edge_resolution;
+    let mut flat: Vec<f64> = path.state(0).to_vec();
+    for (i, ok) in edges {
+        let (a, b) = (path.state(i), path.state(i + 1));
+        if ok {
+            flat.extend_from_slice(b);
+            continue;
+        }
+        let mut sub = PlannerConfig::new("RRTConnect");
+        sub.seed = config.seed ^ (0x5851_f42d_4c95_7f2d_u64.wrapping_mul(i as u64 + 1));
+        sub.time_limit = budget.max(1e-3);
+        let mut planner = Planner::new(&bounds, &sub)?;
+        let s = Arc::clone(scene);
+        planner.set_state_validity(move |q| s.is_valid_index(r, q));
+        let s = Arc::clone(scene);
+        planner.set_motion_validator(move |x, y| s.check_motion_index(r, x, y, resolution));
+        planner.set_start(a)?;
+        planner.set_goal(Goal::State(b.to_vec()))?;
+        let solution = planner.solve()?;
+        let Some(p) = solution.outcome.exact_path() else {
+            return Ok(None);
+        };
+        if !p
+            .states()
+            .zip(p.states().skip(1))
+            .all(|(x, y)| certified(x, y))
+        {
+            return Ok(None);
+        }
+        for q in p.states().skip(1) {
+            flat.extend_from_slice(q);
+        }
+        tracing::debug!(
+            edge = i,
+            states = p.len(),
+            "edge repaired for certification"
+        );
+    }
+    Ok(crate::Path::from_flat(path.dim(), flat).map(Some))
 }
 
 /// A copy of a goal given by states (a region's distance function cannot be copied).
