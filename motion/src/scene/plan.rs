@@ -54,7 +54,6 @@ pub(crate) fn plan_goal(
     let robot = scene.robots[r].id.as_str();
     check_joint_vector(robot, "start", start, scene.robots[r].dof())?;
     let bounds = scene.joint_bounds(robot)?;
-    let resolution = scene.edge_resolution;
     let began = Instant::now();
     let attempts = if scene.edge_tolerance.is_some() {
         CERTIFY_ATTEMPTS
@@ -73,11 +72,7 @@ pub(crate) fn plan_goal(
             break;
         }
         cfg.time_limit = left.max(1e-3);
-        let mut planner = Planner::new(&bounds, &cfg)?;
-        let s = Arc::clone(scene);
-        planner.set_state_validity(move |q| s.is_valid_index(r, q));
-        let s = Arc::clone(scene);
-        planner.set_motion_validator(move |a, b| s.check_motion_index(r, a, b, resolution));
+        let mut planner = scene_planner(scene, r, &bounds, &cfg)?;
         planner.set_start(start)?;
         // The goal is needed again only when a path fails certification.
         let this_goal = match (&goal, attempt + 1 < attempts) {
@@ -139,7 +134,6 @@ fn certify_or_repair(
         return Ok(Some(None));
     }
     let bounds = scene.joint_bounds(&scene.robots[r].id)?;
-    let resolution = scene.edge_resolution;
     let mut flat: Vec<f64> = path.state(0).to_vec();
     for (i, ok) in edges {
         let (a, b) = (path.state(i), path.state(i + 1));
@@ -150,11 +144,7 @@ fn certify_or_repair(
         let mut sub = PlannerConfig::new("RRTConnect");
         sub.seed = config.seed ^ (0x5851_f42d_4c95_7f2d_u64.wrapping_mul(i as u64 + 1));
         sub.time_limit = budget.max(1e-3);
-        let mut planner = Planner::new(&bounds, &sub)?;
-        let s = Arc::clone(scene);
-        planner.set_state_validity(move |q| s.is_valid_index(r, q));
-        let s = Arc::clone(scene);
-        planner.set_motion_validator(move |x, y| s.check_motion_index(r, x, y, resolution));
+        let mut planner = scene_planner(scene, r, &bounds, &sub)?;
         planner.set_start(a)?;
         planner.set_goal(Goal::State(b.to_vec()))?;
         let solution = planner.solve()?;
@@ -178,6 +168,23 @@ fn certify_or_repair(
         );
     }
     Ok(crate::Path::from_flat(path.dim(), flat).map(Some))
+}
+
+/// A planner for robot `r` with the scene's state validity test and its discrete whole-edge
+/// check at [`Scene::edge_resolution`].
+fn scene_planner(
+    scene: &Arc<Scene>,
+    r: usize,
+    bounds: &crate::JointBounds,
+    config: &PlannerConfig,
+) -> Result<Planner, SceneError> {
+    let mut planner = Planner::new(bounds, config)?;
+    let resolution = scene.edge_resolution;
+    let s = Arc::clone(scene);
+    planner.set_state_validity(move |q| s.is_valid_index(r, q));
+    let s = Arc::clone(scene);
+    planner.set_motion_validator(move |a, b| s.check_motion_index(r, a, b, resolution));
+    Ok(planner)
 }
 
 /// A copy of a goal given by states (a region's distance function cannot be copied).
