@@ -191,29 +191,17 @@ pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
                 SearchOutcome::Unsolvable(r) => ("unsolvable", r, Outcome::Unsolvable),
                 SearchOutcome::OutOfTime => (
                     "out_of_time",
-                    "the time limit was reached".to_string(),
+                    "the time limit was reached".into(),
                     Outcome::OutOfTime,
                 ),
                 _ => (
                     "out_of_memory",
-                    "the state limit was reached".to_string(),
+                    "the state limit was reached".into(),
                     Outcome::OutOfTime,
                 ),
             };
-            if args.json {
-                writeln!(
-                    out,
-                    "{}",
-                    serde_json::json!({"type": "task_plan", "data": {"outcome": kind, "reason": reason, "stats": stats, "times": times, "task": info}})
-                )?;
-            } else {
-                writeln!(out, "; {kind}: {reason}")?;
-                writeln!(
-                    out,
-                    "; expanded {} generated {} evaluated {}",
-                    stats.expanded, stats.generated, stats.evaluated
-                )?;
-            }
+            let data = serde_json::json!({"outcome": kind, "reason": reason, "stats": stats, "times": times, "task": info});
+            write_no_plan(args, out, &data, &stats)?;
             return Ok(res);
         }
     };
@@ -290,6 +278,32 @@ pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
 
 /// The job for a durative task that requires concurrency: the snap-action planner, the timed
 /// plan validated against the lifted domain when asked.
+/// Reports a run without a plan: one JSON record (`data` holds `outcome` and `reason`), or
+/// IPC comment lines with the reason and the search statistics.
+fn write_no_plan(
+    args: &PddlArgs,
+    out: &mut impl Write,
+    data: &serde_json::Value,
+    stats: &SearchStats,
+) -> Result<(), Error> {
+    if args.json {
+        writeln!(
+            out,
+            "{}",
+            serde_json::json!({"type": "task_plan", "data": data})
+        )?;
+    } else {
+        let text = |k: &str| data[k].as_str().unwrap_or_default().to_owned();
+        writeln!(out, "; {}: {}", text("outcome"), text("reason"))?;
+        writeln!(
+            out,
+            "; expanded {} generated {} evaluated {}",
+            stats.expanded, stats.generated, stats.evaluated
+        )?;
+    }
+    Ok(())
+}
+
 fn run_concurrent(
     args: &PddlArgs,
     (d, p, task): (&Domain, &Problem, &Task),
@@ -312,29 +326,17 @@ fn run_concurrent(
                 TemporalOutcome::Unsolvable(r) => ("unsolvable", r, Outcome::Unsolvable),
                 TemporalOutcome::OutOfTime => (
                     "out_of_time",
-                    "the time limit was reached".to_string(),
+                    "the time limit was reached".into(),
                     Outcome::OutOfTime,
                 ),
                 _ => (
                     "out_of_memory",
-                    "the state limit was reached".to_string(),
+                    "the state limit was reached".into(),
                     Outcome::OutOfTime,
                 ),
             };
-            if args.json {
-                writeln!(
-                    out,
-                    "{}",
-                    serde_json::json!({"type": "task_plan", "data": {"outcome": kind, "reason": reason, "planner": "snap", "stats": stats, "times": times, "task": info}})
-                )?;
-            } else {
-                writeln!(out, "; {kind}: {reason}")?;
-                writeln!(
-                    out,
-                    "; expanded {} generated {} evaluated {}",
-                    stats.expanded, stats.generated, stats.evaluated
-                )?;
-            }
+            let data = serde_json::json!({"outcome": kind, "reason": reason, "planner": "snap", "stats": stats, "times": times, "task": info});
+            write_no_plan(args, out, &data, &stats)?;
             return Ok(res);
         }
     };
