@@ -353,6 +353,79 @@ impl Problem {
         })
     }
 
+    /// A problem over OMPL's `CompoundStateSpace` of one `RealVectorStateSpace` per part
+    /// (`parts[i]` dimensions each), the bounds of all parts flat; every state is flat too.
+    pub fn new_compound(
+        parts: &[usize],
+        lower: &[f64],
+        upper: &[f64],
+        seed: u64,
+    ) -> ShimResult<Self> {
+        install_log_handler();
+        let dim: usize = parts.iter().sum();
+        if lower.len() != dim || upper.len() != dim {
+            return Err(ShimFailure {
+                status: ShimStatus::BadArgument,
+                message: format!(
+                    "the parts have {dim} dimensions but the bounds {} lower and {} upper values",
+                    lower.len(),
+                    upper.len()
+                ),
+            });
+        }
+        let mut raw = std::ptr::null_mut();
+        // SAFETY: `parts` holds `parts.len()` sizes and the bound slices their sum of values
+        // each (checked above); `raw` is a valid out-pointer.
+        call(|m, l| unsafe {
+            sys::ompl_shim_problem_new_compound(
+                parts.len(),
+                parts.as_ptr(),
+                lower.as_ptr(),
+                upper.as_ptr(),
+                seed,
+                &mut raw,
+                m,
+                l,
+            )
+        })?;
+        let handle = NonNull::new(raw).ok_or_else(|| ShimFailure {
+            status: ShimStatus::Exception,
+            message: "the shim returned a null problem".into(),
+        })?;
+        Ok(Problem {
+            handle,
+            dim,
+            validity: None,
+            motion: None,
+            goal: None,
+        })
+    }
+
+    /// The space's own distance between two states (OMPL's `StateSpace::distance`).
+    pub fn distance(&self, a: &[f64], b: &[f64]) -> ShimResult<f64> {
+        if a.len() != b.len() {
+            return Err(ShimFailure {
+                status: ShimStatus::BadArgument,
+                message: format!("states of {} and {} values", a.len(), b.len()),
+            });
+        }
+        let mut d = f64::NAN;
+        // SAFETY: `a` and `b` hold `a.len()` values each (the shim checks it against the
+        // space); `d` is a valid out-pointer.
+        call(|m, l| unsafe {
+            sys::ompl_shim_problem_distance(
+                self.ptr(),
+                a.as_ptr(),
+                b.as_ptr(),
+                a.len(),
+                &mut d,
+                m,
+                l,
+            )
+        })?;
+        Ok(d)
+    }
+
     fn ptr(&self) -> *mut sys::ompl_shim_problem {
         self.handle.as_ptr()
     }

@@ -18,20 +18,19 @@
 //!
 //! # Centralised planning ([`plan_centralised`])
 //!
-//! One OMPL problem over the arms' joint vectors concatenated into one real-vector space with
-//! the joint bounds concatenated; a state is valid when all arms posed together are
-//! ([`Scene::is_valid_together`]), an edge when every state along it at the scene's edge
-//! resolution is, all arms moving at once. This is OMPL's compound space of real-vector
-//! subspaces in all but the metric: sampling (uniform in the product of the boxes),
-//! interpolation (component-wise linear) and validity are the same, while OMPL's
-//! `CompoundStateSpace` sums the subspaces' Euclidean distances where the concatenated space
-//! takes the Euclidean norm of the whole vector — two equivalent norms (within a factor of
-//! √k for k arms), so the planners explore the same way up to the scale of `range`.
+//! One OMPL problem over the composite space of the arms: OMPL's `CompoundStateSpace` of one
+//! `RealVectorStateSpace` per arm, each with its joint bounds ([`Planner::new_compound`]). A
+//! state is valid when all arms posed together are ([`Scene::is_valid_together`]), an edge
+//! when every state along it at the scene's edge resolution is, all arms moving at once.
+//! Sampling is uniform in the product of the arms' boxes, interpolation component-wise
+//! linear, and the metric OMPL's compound one: the sum of the arms' joint-space Euclidean
+//! distances (which also scales `range` and the goal threshold).
 //!
-//! # Comparing the two ([`compare_modes`])
+//! # Comparing the two ([`compare_modes`], [`compare_modes_on`])
 //!
-//! Seeded random start/goal pairs (all arms valid together at the start and at the goal),
-//! each solved both ways, reported as success rate and median wall-clock time per mode.
+//! Seeded random start/goal pairs (all arms valid together at the start and at the goal), or
+//! given ones (a scenario's), each solved both ways with its own seed and re-checked finely,
+//! reported as success rate and median wall-clock time per mode.
 use std::path::Path as FsPath;
 use std::sync::Arc;
 use std::time::Instant;
@@ -670,7 +669,8 @@ impl CentralisedPlan {
 }
 
 /// Plans `robots` together from their current configurations to the joint goals `goals`
-/// (one per robot) in one OMPL problem over their composite space (see the module docs): the
+/// (one per robot) in one OMPL problem over their composite space, OMPL's `CompoundStateSpace`
+/// of one real-vector space per arm (see the module docs): the
 /// baseline the prioritised planner is compared with. Validity is
 /// [`Scene::is_valid_together`]; edges are checked whole in one call into Rust
 /// ([`Scene::check_motion_together`] at [`Scene::edge_resolution`]).
@@ -699,15 +699,7 @@ pub fn plan_centralised(
         goal.extend_from_slice(g);
         dofs.push(q.len());
     }
-    let bounds = scene.joint_bounds_together(robots)?;
-    let mut planner = Planner::new(&bounds, config)?;
-    let resolution = scene.edge_resolution();
-    let (s, ix) = (Arc::clone(scene), idx.clone());
-    planner.set_state_validity(move |q| s.group_valid_flat(&ix, q));
-    let (s, ix) = (Arc::clone(scene), idx);
-    planner.set_motion_validator(move |a, b| {
-        check_edge(a, b, resolution, |q| s.group_valid_flat(&ix, q))
-    });
+    let mut planner = centralised_planner(scene, robots, config)?;
     planner.set_start(&start)?;
     planner.set_goal(Goal::State(goal))?;
     Ok(CentralisedPlan {
@@ -715,6 +707,32 @@ pub fn plan_centralised(
         dofs,
         solution: planner.solve()?,
     })
+}
+
+/// The planner [`plan_centralised`] solves with, before its start and goal are set: `config`'s
+/// planner over OMPL's `CompoundStateSpace` of `robots` (one real-vector part per arm, with
+/// its joint bounds, in this order; [`Planner::parts`] gives their joint counts), validity
+/// [`Scene::is_valid_together`] with the other robots where they stand, whole edges checked
+/// in one call at [`Scene::edge_resolution`].
+pub fn centralised_planner(
+    scene: &Arc<Scene>,
+    robots: &[&str],
+    config: &PlannerConfig,
+) -> Result<Planner, SceneError> {
+    let idx = scene.group_indices(robots)?;
+    let parts = robots
+        .iter()
+        .map(|id| scene.joint_bounds(id))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut planner = Planner::new_compound(&parts, config)?;
+    let resolution = scene.edge_resolution();
+    let (s, ix) = (Arc::clone(scene), idx.clone());
+    planner.set_state_validity(move |q| s.group_valid_flat(&ix, q));
+    let (s, ix) = (Arc::clone(scene), idx);
+    planner.set_motion_validator(move |a, b| {
+        check_edge(a, b, resolution, |q| s.group_valid_flat(&ix, q))
+    });
+    Ok(planner)
 }
 
 /// How a multi-arm query was solved.
@@ -906,10 +924,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Centralised against prioritised planning on the same queries: [`random_queries`] in the
-/// arms' shared workspace ([`QuerySpace::Shared`]) with `seed`, each solved by [`plan_prioritised`] (every arm to its goal, in the order of
-/// `robots`, with [`PrioritisedOptions::default`]) and by [`plan_centralised`], both with
-/// `config` (its time limit per solve: a prioritised query makes one or more solves, a
-/// centralised one exactly one). Returns one report per mode, prioritised first. The scene's
+/// arms' shared workspace ([`QuerySpace::Shared`]) with `seed`, solved and re-checked as
+/// [`compare_modes_on`] does. Returns one report per mode, prioritised first. The scene's
 /// configurations are restored afterwards; it must not be shared.
 pub fn compare_modes(
     scene: &mut Arc<Scene>,
@@ -931,7 +947,50 @@ pub fn compare_modes_in(
     config: &PlannerConfig,
 ) -> Result<Vec<ModeReport>, SceneError> {
     scene_mut(scene)?;
+    let qs = random_queries(scene, robots, queries, seed, space)?;
+    compare_modes_on(scene, robots, &qs, config)
+}
+
+/// One multi-arm query: each arm's start joint vector, and each arm's goal.
+pub type MultiQuery = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
+/// Centralised against prioritised planning on the given queries (a query may repeat: each
+/// runs with its own seed). Query `i` is solved by [`plan_prioritised`] (every arm to its
+/// goal, in the order of `robots`, with [`PrioritisedOptions::default`]) and by
+/// [`plan_centralised`], both with `config` and seed `config.seed + i` (its time limit per
+/// solve: a prioritised query makes one or more solves, a centralised one exactly one). A
+/// query counts as solved only when its plan also passes a re-check at a quarter of the
+/// scene's edge resolution ([`check_sequence`] for the prioritised motions, all arms moving
+/// at once along the composite path for the centralised one). Returns one report per mode,
+/// prioritised first. The scene's configurations are restored afterwards; it must not be
+/// shared. Starts and goals are checked first: each arm's must be valid, and all arms' starts
+/// (and all goals) valid together.
+pub fn compare_modes_on(
+    scene: &mut Arc<Scene>,
+    robots: &[&str],
+    queries: &[MultiQuery],
+    config: &PlannerConfig,
+) -> Result<Vec<ModeReport>, SceneError> {
+    scene_mut(scene)?;
     let idx = scene.group_indices(robots)?;
+    for (i, (start, goal)) in queries.iter().enumerate() {
+        for (what, qs) in [("start", start), ("goal", goal)] {
+            if qs.len() != robots.len() {
+                return Err(SceneError::InvalidArgument(format!(
+                    "query {i}: {} robots but {} {what} joint vectors",
+                    robots.len(),
+                    qs.len()
+                )));
+            }
+            let refs: Vec<&[f64]> = qs.iter().map(Vec::as_slice).collect();
+            if !scene.is_valid_together(robots, &refs)? {
+                return Err(SceneError::InvalidArgument(format!(
+                    "query {i}: the {what}s of {} are not valid together",
+                    robots.join(", ")
+                )));
+            }
+        }
+    }
     let saved: Vec<Vec<f64>> = idx
         .iter()
         .map(|&r| scene.configuration_index(r).to_vec())
@@ -943,10 +1002,12 @@ pub fn compare_modes_in(
         }
         Ok(())
     };
-    let qs = random_queries(scene, robots, queries, seed, space)?;
+    let fine = scene.edge_resolution() / 4.0;
     let (mut pt, mut ct, mut ps, mut cs) = (Vec::new(), Vec::new(), 0usize, 0usize);
     let options = PrioritisedOptions::default();
-    for (start, goal) in &qs {
+    for (i, (start, goal)) in queries.iter().enumerate() {
+        let mut config = config.clone();
+        config.seed = config.seed.wrapping_add(i as u64);
         set(scene, start)?;
         let moves: Vec<Move> = robots
             .iter()
@@ -954,18 +1015,38 @@ pub fn compare_modes_in(
             .map(|(id, g)| Move::joints(*id, g.clone()))
             .collect();
         let t = Instant::now();
-        let out = plan_prioritised(scene, &moves, &options, config)?;
+        let out = plan_prioritised(scene, &moves, &options, &config)?;
         pt.push(t.elapsed().as_secs_f64() * 1e3);
-        ps += usize::from(out.is_complete());
+        if out.is_complete() {
+            set(scene, start)?;
+            let s = scene_mut(scene)?;
+            match check_sequence(s, &out.motions, fine)? {
+                None => ps += 1,
+                Some(v) => tracing::warn!(query = i, ?v, "prioritised plan fails the re-check"),
+            }
+        }
 
         set(scene, start)?;
         let t = Instant::now();
-        let plan = plan_centralised(scene, robots, goal, config)?;
+        let plan = plan_centralised(scene, robots, goal, &config)?;
         ct.push(t.elapsed().as_secs_f64() * 1e3);
-        cs += usize::from(plan.solution.outcome.is_exact());
+        if let Some(path) = plan.solution.outcome.exact_path() {
+            let mut ok = true;
+            for (a, b) in path.states().zip(path.states().skip(1)) {
+                if scene.check_motion_together(robots, a, b, fine)? != MotionCheck::Valid {
+                    ok = false;
+                    break;
+                }
+            }
+            if ok {
+                cs += 1;
+            } else {
+                tracing::warn!(query = i, "centralised path fails the re-check");
+            }
+        }
     }
     set(scene, &saved)?;
-    let n = qs.len();
+    let n = queries.len();
     let rate = |s: usize| if n == 0 { 0.0 } else { s as f64 / n as f64 };
     Ok(vec![
         ModeReport {

@@ -1,5 +1,6 @@
-//! The safe planner: OMPL geometric planning in a `RealVectorStateSpace`, configured by name,
-//! or the lattice A* (`AStarGrid`, [`crate::astar`]) behind the same type.
+//! The safe planner: OMPL geometric planning in a `RealVectorStateSpace` (or, for several arms,
+//! a `CompoundStateSpace` of one `RealVectorStateSpace` per arm: [`Planner::new_compound`]),
+//! configured by name, or the lattice A* (`AStarGrid`, [`crate::astar`]) behind the same type.
 use std::time::{Duration, Instant};
 
 use crate::astar::{self, Lattice, LatticeGoal};
@@ -50,6 +51,15 @@ impl JointBounds {
     /// Number of joints.
     pub fn dim(&self) -> usize {
         self.lower.len()
+    }
+
+    /// The bounds of several parts (arms) one after another: the bounds of the concatenated
+    /// joint vector.
+    pub fn concat(parts: &[JointBounds]) -> Result<Self, MotionError> {
+        JointBounds::new(
+            parts.iter().flat_map(|b| b.lower.iter().copied()).collect(),
+            parts.iter().flat_map(|b| b.upper.iter().copied()).collect(),
+        )
     }
 
     /// Lower limits.
@@ -118,6 +128,8 @@ pub struct Planner {
     backend: Backend,
     config: PlannerConfig,
     bounds: JointBounds,
+    /// The parts' dimensions of a compound space (empty: one real-vector space).
+    parts: Vec<usize>,
 }
 
 /// Who plans: OMPL through the shim, or the lattice A* in Rust.
@@ -138,13 +150,70 @@ impl Planner {
                 backend: Backend::Lattice(Box::new(Lattice::new(bounds))),
                 config: config.clone(),
                 bounds: bounds.clone(),
+                parts: Vec::new(),
             };
             for (key, value) in &config.params {
                 planner.set_param(key, &value.to_string())?;
             }
             return Ok(planner);
         }
-        let mut problem = ffi::Problem::new(bounds.lower(), bounds.upper(), config.seed)?;
+        let problem = ffi::Problem::new(bounds.lower(), bounds.upper(), config.seed)?;
+        Self::with_problem(problem, bounds.clone(), Vec::new(), config)
+    }
+
+    /// Constructs the configured planner over OMPL's `CompoundStateSpace` of one
+    /// `RealVectorStateSpace` per part (e.g. per arm), each with its part's bounds, and applies
+    /// the parameters (errors as for [`Planner::new`]). States are flat everywhere — the
+    /// validity and motion tests, start, goals and the returned path take and give all parts'
+    /// values in the order of `parts` — while the space's metric is OMPL's compound one: the
+    /// sum of the parts' Euclidean distances ([`Planner::distance`]), which also sets the
+    /// scale of distance parameters such as `range` and the goal threshold.
+    ///
+    /// `AStarGrid` has no OMPL space: it plans on the lattice over the concatenated bounds.
+    ///
+    /// ```
+    /// use motion::{Goal, JointBounds, Planner, PlannerConfig};
+    ///
+    /// let arm = JointBounds::new(vec![-1.0; 2], vec![1.0; 2]).unwrap();
+    /// let mut planner =
+    ///     Planner::new_compound(&[arm.clone(), arm], &PlannerConfig::new("RRTConnect")).unwrap();
+    /// // The sum of the parts' distances, |(0.3, 0.4)| + |(0.3, 0.4)| = 1.0, where one
+    /// // concatenated real-vector space would measure sqrt(0.5) = 0.707.
+    /// let d = planner.distance(&[0.0; 4], &[0.3, 0.4, 0.3, 0.4]).unwrap();
+    /// assert!((d - 1.0).abs() < 1e-12);
+    /// planner.set_state_validity(|q| q.iter().all(|x| x.abs() <= 1.0));
+    /// planner.set_start(&[-0.5, -0.5, 0.5, 0.5]).unwrap();
+    /// planner.set_goal(Goal::State(vec![0.5, 0.5, -0.5, -0.5])).unwrap();
+    /// let solution = planner.solve().unwrap();
+    /// assert!(solution.outcome.exact_path().is_some());
+    /// ```
+    pub fn new_compound(
+        parts: &[JointBounds],
+        config: &PlannerConfig,
+    ) -> Result<Self, MotionError> {
+        if parts.is_empty() {
+            return Err(MotionError::InvalidConfig(
+                "a compound space needs at least one part".into(),
+            ));
+        }
+        let bounds = JointBounds::concat(parts)?;
+        config.validate()?;
+        registry::check_planner_name(&config.name)?;
+        if config.name == astar::NAME {
+            return Self::new(&bounds, config);
+        }
+        let dims: Vec<usize> = parts.iter().map(JointBounds::dim).collect();
+        let problem =
+            ffi::Problem::new_compound(&dims, bounds.lower(), bounds.upper(), config.seed)?;
+        Self::with_problem(problem, bounds, dims, config)
+    }
+
+    fn with_problem(
+        mut problem: ffi::Problem,
+        bounds: JointBounds,
+        parts: Vec<usize>,
+        config: &PlannerConfig,
+    ) -> Result<Self, MotionError> {
         problem.set_planner(&config.name)?;
         if let Some(r) = config.resolution {
             problem.set_resolution(r)?;
@@ -155,7 +224,8 @@ impl Planner {
         let mut planner = Planner {
             backend: Backend::Ompl(problem),
             config: config.clone(),
-            bounds: bounds.clone(),
+            bounds,
+            parts,
         };
         for (key, value) in &config.params {
             planner.set_param(key, &value.to_string())?;
@@ -168,9 +238,30 @@ impl Planner {
         &self.config
     }
 
-    /// The joint bounds.
+    /// The joint bounds (of all parts, concatenated, for a compound space).
     pub fn bounds(&self) -> &JointBounds {
         &self.bounds
+    }
+
+    /// The dimensions of the parts of a compound space ([`Planner::new_compound`]); empty for
+    /// one real-vector space (and for `AStarGrid`).
+    pub fn parts(&self) -> &[usize] {
+        &self.parts
+    }
+
+    /// The distance between two states in the planner's space, as OMPL measures it: Euclidean
+    /// in one real-vector space, the sum of the parts' Euclidean distances in a compound
+    /// space. `AStarGrid` has no OMPL space: an error.
+    pub fn distance(&self, a: &[f64], b: &[f64]) -> Result<f64, MotionError> {
+        self.check_state("state", a)?;
+        self.check_state("state", b)?;
+        match &self.backend {
+            Backend::Ompl(p) => Ok(p.distance(a, b)?),
+            Backend::Lattice(_) => Err(MotionError::InvalidConfig(format!(
+                "{} has no OMPL state space to measure distances in",
+                astar::NAME
+            ))),
+        }
     }
 
     /// The planner's parameters with their current values, read from OMPL (or `AStarGrid`'s).

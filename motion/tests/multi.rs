@@ -375,3 +375,209 @@ fn an_idle_arm_across_the_movers_only_way_retreats_first() {
     );
     recheck(planar_pair, &out.motions);
 }
+
+/// OMPL's `CompoundStateSpace` through the shim ([`motion::Planner::new_compound`]): flat
+/// states in and out, per-part bounds, the compound metric, the same errors as the plain space.
+mod compound {
+    use motion::{
+        Goal, JointBounds, MotionError, PlanOutcome, Planner, PlannerConfig, Termination,
+    };
+
+    /// Part 0: two joints in [-1, 1]; part 1: three joints in [2, 3].
+    fn parts() -> Vec<JointBounds> {
+        vec![
+            JointBounds::new(vec![-1.0; 2], vec![1.0; 2]).unwrap(),
+            JointBounds::new(vec![2.0; 3], vec![3.0; 3]).unwrap(),
+        ]
+    }
+
+    /// Part 0 must pass a wall at x in [-0.1, 0.1] below y = 0.5 while part 1 is in the
+    /// lower half of its first joint (x < 2.5): the parts must coordinate.
+    fn valid(q: &[f64]) -> bool {
+        !(q[0].abs() < 0.1 && q[1] < 0.5 && q[2] > 2.5)
+    }
+
+    fn config(name: &str, seed: u64) -> PlannerConfig {
+        let mut c = PlannerConfig::new(name);
+        c.seed = seed;
+        c.time_limit = 5.0;
+        c.termination = Termination {
+            exact_solution: true,
+            max_iterations: Some(20_000),
+            ..Termination::default()
+        };
+        c
+    }
+
+    fn solve(c: &PlannerConfig) -> Result<PlanOutcome, MotionError> {
+        let mut p = Planner::new_compound(&parts(), c)?;
+        p.set_state_validity(valid);
+        p.set_start(&[-0.5, -0.5, 2.8, 2.2, 2.2])?;
+        p.set_goal(Goal::State(vec![0.5, -0.5, 2.8, 2.8, 2.8]))?;
+        Ok(p.solve()?.outcome)
+    }
+
+    #[test]
+    fn a_compound_problem_solves_with_flat_paths_inside_each_parts_bounds() {
+        let c = config("RRTConnect", 3);
+        let p = Planner::new_compound(&parts(), &c).unwrap();
+        assert_eq!(p.parts(), &[2, 3]);
+        assert_eq!(p.bounds().dim(), 5);
+        let outcome = solve(&c).unwrap();
+        let path = outcome.exact_path().expect("an exact path");
+        assert_eq!(path.dim(), 5);
+        assert_eq!(path.state(0), &[-0.5, -0.5, 2.8, 2.2, 2.2]);
+        assert_eq!(path.state(path.len() - 1), &[0.5, -0.5, 2.8, 2.8, 2.8]);
+        // The straight line is blocked, so the planner must have sampled: every state inside
+        // its own part's box (part 1's [2, 3] is disjoint from part 0's [-1, 1]).
+        assert!(path.len() > 2, "{path:?}");
+        for q in path.states() {
+            assert!(valid(q), "{q:?}");
+            assert!(q[..2].iter().all(|x| (-1.0..=1.0).contains(x)), "{q:?}");
+            assert!(q[2..].iter().all(|x| (2.0..=3.0).contains(x)), "{q:?}");
+        }
+        // Every edge re-checked finely (the default discrete validator was used).
+        for (a, b) in path.states().zip(path.states().skip(1)) {
+            for k in 0..=100 {
+                let t = f64::from(k) / 100.0;
+                let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect();
+                assert!(valid(&q), "{a:?} -> {b:?} at {t}");
+            }
+        }
+        // Same seed, same path.
+        assert_eq!(solve(&c).unwrap(), outcome);
+    }
+
+    #[test]
+    fn the_compound_metric_is_the_sum_of_the_parts_distances() {
+        let c = PlannerConfig::new("RRTConnect");
+        let compound = Planner::new_compound(&parts(), &c).unwrap();
+        let plain = Planner::new(&JointBounds::concat(&parts()).unwrap(), &c).unwrap();
+        let a = [0.0, 0.0, 2.0, 2.0, 2.0];
+        let b = [0.3, 0.4, 2.0, 2.8, 2.6];
+        // |(0.3, 0.4)| + |(0, 0.8, 0.6)| = 0.5 + 1.0, against sqrt(0.25 + 1.0) concatenated.
+        let dc = compound.distance(&a, &b).unwrap();
+        let dp = plain.distance(&a, &b).unwrap();
+        assert!((dc - 1.5).abs() < 1e-12, "{dc}");
+        assert!((dp - 1.25f64.sqrt()).abs() < 1e-12, "{dp}");
+        // One part moving: the two metrics agree.
+        let b1 = [0.3, 0.4, 2.0, 2.0, 2.0];
+        assert!((compound.distance(&a, &b1).unwrap() - 0.5).abs() < 1e-12);
+        assert!(matches!(
+            compound.distance(&a, &b[..4]),
+            Err(MotionError::DimensionMismatch { .. })
+        ));
+        // The metric sets OMPL's default range (at setup, so after a solve): 0.2 x the
+        // maximum extent, which is the sum of the parts' diagonals (sqrt(8) + sqrt(3)) in
+        // the compound space.
+        let (mut compound, mut plain) = (compound, plain);
+        for p in [&mut compound, &mut plain] {
+            p.set_state_validity(|_| true);
+            p.set_start(&a).unwrap();
+            p.set_goal(Goal::State(b.to_vec())).unwrap();
+            assert!(p.solve().unwrap().outcome.is_exact());
+        }
+        let range: f64 = compound.param("range").unwrap().parse().unwrap();
+        let expected = 0.2 * (8f64.sqrt() + 3f64.sqrt());
+        assert!((range - expected).abs() < 1e-6, "{range} vs {expected}");
+        let plain_range: f64 = plain.param("range").unwrap().parse().unwrap();
+        assert!(
+            (plain_range - 0.2 * 11f64.sqrt()).abs() < 1e-6,
+            "{plain_range}"
+        );
+    }
+
+    #[test]
+    fn compound_errors_are_typed_like_the_plain_spaces() {
+        assert!(matches!(
+            Planner::new_compound(&parts(), &PlannerConfig::new("RRTConect")),
+            Err(MotionError::UnknownPlanner { .. })
+        ));
+        let c = PlannerConfig::new("RRTConnect").param("rang", 0.5);
+        match Planner::new_compound(&parts(), &c) {
+            Err(MotionError::UnknownParam { key, known, .. }) => {
+                assert_eq!(key, "rang");
+                assert!(known.iter().any(|k| k == "range"), "{known:?}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            Planner::new_compound(&[], &PlannerConfig::new("RRTConnect")),
+            Err(MotionError::InvalidConfig(_))
+        ));
+        let mut p = Planner::new_compound(&parts(), &PlannerConfig::new("RRTConnect")).unwrap();
+        assert!(matches!(
+            p.set_start(&[0.0; 4]),
+            Err(MotionError::DimensionMismatch { .. })
+        ));
+        // A panic in the validity test becomes an error, not an unwind into C++.
+        p.set_state_validity(|q| {
+            assert!(q[0] < 0.9, "boom");
+            true
+        });
+        p.set_start(&[-0.5, -0.5, 2.5, 2.5, 2.5]).unwrap();
+        p.set_goal(Goal::State(vec![0.95, 0.0, 2.5, 2.5, 2.5]))
+            .unwrap();
+        assert!(matches!(
+            p.solve(),
+            Err(MotionError::CallbackPanicked { .. })
+        ));
+    }
+
+    #[test]
+    fn every_planner_solves_a_compound_problem() {
+        let mut failed = Vec::new();
+        // AStarGrid has no OMPL space (it plans on the concatenated lattice).
+        for name in motion::planner_names()
+            .into_iter()
+            .filter(|n| n != "AStarGrid")
+        {
+            let mut c = config(&name, 5);
+            if [
+                "pRRT",
+                "pSBL",
+                "CForest",
+                "AnytimePathShortening",
+                "PRM",
+                "PRMstar",
+                "SPARS",
+                "SPARStwo",
+            ]
+            .contains(&name.as_str())
+            {
+                c.termination.max_iterations = None;
+            }
+            if name == "SST" {
+                c = c
+                    .param("selection_radius", 0.2)
+                    .param("pruning_radius", 0.1);
+                c.goal_threshold = 0.05;
+                c.termination.max_iterations = Some(200_000);
+            }
+            match solve(&c) {
+                Ok(o) if o.is_exact() => {}
+                other => failed.push(format!("{name}: {other:?}")),
+            }
+        }
+        assert!(failed.is_empty(), "{failed:#?}");
+    }
+}
+
+#[test]
+fn the_centralised_planner_searches_the_compound_space_of_the_arms() {
+    let scene = Arc::new(panda_cell(PANDA, 2).unwrap());
+    let c = config(1);
+    let planner = motion::multi::centralised_planner(&scene, &["arm0", "arm1"], &c).unwrap();
+    assert_eq!(planner.parts(), &[7, 7]);
+    let bounds = scene.joint_bounds("arm0").unwrap();
+    assert_eq!(&planner.bounds().lower()[7..], bounds.lower());
+    assert_eq!(&planner.bounds().upper()[..7], bounds.upper());
+    // Both arms move their first joint by 0.3 rad: 0.3 + 0.3 in the compound space, where one
+    // concatenated 14-dimensional space measures 0.3 * sqrt(2).
+    let a = vec![0.0; 14];
+    let mut b = a.clone();
+    b[0] = 0.3;
+    b[7] = 0.3;
+    let d = planner.distance(&a, &b).unwrap();
+    assert!((d - 0.6).abs() < 1e-12, "{d}");
+}

@@ -38,8 +38,10 @@
 #include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
+#include <ompl/base/samplers/informed/RejectionInfSampler.h>
 #include <ompl/base/spaces/RealVectorStateProjections.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/StateSpace.h>
 #include <ompl/base/terminationconditions/CostConvergenceTerminationCondition.h>
 #include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -240,6 +242,26 @@ public:
     }
 };
 
+// A CompoundStateSampler (one sampler per part, weighted as OMPL's own compound sampler) whose
+// RNG comes from the problem's SeedSource; the parts' samplers come from their spaces'
+// (seeded) allocators.
+class SeededCompoundSampler : public ob::CompoundStateSampler {
+public:
+    SeededCompoundSampler(const ob::CompoundStateSpace *space, std::uint_fast32_t seed)
+        : ob::CompoundStateSampler(space) {
+        rng_.setLocalSeed(seed);
+        double sum = 0.0;
+        for (unsigned int i = 0; i < space->getSubspaceCount(); ++i)
+            sum += space->getSubspaceWeight(i);
+        for (unsigned int i = 0; i < space->getSubspaceCount(); ++i) {
+            double w = sum < std::numeric_limits<double>::epsilon()
+                           ? 1.0
+                           : space->getSubspaceWeight(i) / sum;
+            addSampler(space->getSubspace(i)->allocStateSampler(), w);
+        }
+    }
+};
+
 // Path length, with informed samplers whose RNGs come from the problem's SeedSource.
 class SeededPathLength : public ob::PathLengthOptimizationObjective {
 public:
@@ -248,6 +270,11 @@ public:
 
     ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr &pdef,
                                                      unsigned int maxCalls) const override {
+        // OMPL's direct ellipsoid sampler supports R^n, SE(2) and SE(3) only (and throws,
+        // possibly in a planner's own thread, otherwise): a compound space of arms gets the
+        // rejection sampler, whose base sampler comes from the space's seeded allocator.
+        if (si_->getStateSpace()->isCompound())
+            return std::make_shared<ob::RejectionInfSampler>(pdef, maxCalls);
         auto sampler = std::make_shared<ob::PathLengthDirectInfSampler>(pdef, maxCalls);
         ((*sampler).*Stolen<InfSamplerRng>::ptr).setLocalSeed(seeds_->next());
         ob::StateSamplerPtr &base = (*sampler).*Stolen<InfSamplerBase>::ptr;
@@ -434,8 +461,12 @@ public:
 
 struct ompl_shim_problem {
     size_t dim = 0;
+    // Empty: one RealVectorStateSpace of `dim` dimensions. Else a CompoundStateSpace of one
+    // RealVectorStateSpace per part, of these dimensions (summing to `dim`), in this order.
+    std::vector<size_t> parts;
+    std::vector<double> lower, upper;  // all parts' bounds, flat
     std::shared_ptr<SeedSource> seeds;
-    std::shared_ptr<ob::RealVectorStateSpace> space;
+    ob::StateSpacePtr space;
     ob::SpaceInformationPtr si;
     ob::ProblemDefinitionPtr pdef;
     ob::PlannerPtr planner;
@@ -455,10 +486,67 @@ struct ompl_shim_problem {
 
     std::unique_ptr<og::PathGeometric> path;
 
-    const double *values(const ob::State *s) const {
-        return s->as<ob::RealVectorStateSpace::StateType>()->values;
+    // The state's values, flat (all parts in order), into out (dim values).
+    void copy_out(const ob::State *s, double *out) const {
+        if (parts.empty()) {
+            const double *v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+            std::copy(v, v + dim, out);
+            return;
+        }
+        const auto *c = s->as<ob::CompoundState>();
+        for (size_t i = 0, at = 0; i < parts.size(); at += parts[i], ++i) {
+            const double *v = c->components[i]->as<ob::RealVectorStateSpace::StateType>()->values;
+            std::copy(v, v + parts[i], out + at);
+        }
+    }
+
+    // Sets the state from dim flat values.
+    void copy_in(ob::State *s, const double *q) const {
+        if (parts.empty()) {
+            std::copy(q, q + dim, s->as<ob::RealVectorStateSpace::StateType>()->values);
+            return;
+        }
+        auto *c = s->as<ob::CompoundState>();
+        for (size_t i = 0, at = 0; i < parts.size(); at += parts[i], ++i)
+            std::copy(q + at, q + at + parts[i],
+                      c->components[i]->as<ob::RealVectorStateSpace::StateType>()->values);
     }
 };
+
+namespace {
+
+// A state's values as one flat array, for the callbacks: the state's own array in a plain
+// space (no copy); in a compound space the parts copied into a buffer on the stack (up to
+// kInline dimensions) or into one of this thread's two spill buffers (beyond), so no call
+// allocates (a spill buffer grows once per thread).
+class Flat {
+public:
+    static constexpr size_t kInline = 128;
+    Flat(const ompl_shim_problem *p, const ob::State *s, int slot) {
+        if (p->parts.empty()) {
+            data_ = s->as<ob::RealVectorStateSpace::StateType>()->values;
+            return;
+        }
+        double *buf = inline_;
+        if (p->dim > kInline) {
+            static thread_local std::vector<double> spill[2];
+            std::vector<double> &v = spill[slot & 1];
+            if (v.size() < p->dim) v.resize(p->dim);
+            buf = v.data();
+        }
+        p->copy_out(s, buf);
+        data_ = buf;
+    }
+    Flat(const Flat &) = delete;
+    Flat &operator=(const Flat &) = delete;
+    const double *data() const { return data_; }
+
+private:
+    double inline_[kInline];
+    const double *data_ = nullptr;
+};
+
+}  // namespace
 
 namespace {
 
@@ -468,7 +556,8 @@ public:
         : ob::StateValidityChecker(si), p_(p) {}
     bool isValid(const ob::State *state) const override {
         if (p_->aborted.load(std::memory_order_relaxed)) return false;
-        int r = p_->validity_fn(p_->validity_user, p_->values(state), p_->dim);
+        Flat q(p_, state, 0);
+        int r = p_->validity_fn(p_->validity_user, q.data(), p_->dim);
         if (r < 0) p_->aborted.store(true);
         return r > 0;
     }
@@ -484,7 +573,8 @@ public:
 
     bool checkMotion(const ob::State *s1, const ob::State *s2) const override {
         if (p_->aborted.load(std::memory_order_relaxed)) return false;
-        int r = p_->motion_fn(p_->motion_user, p_->values(s1), p_->values(s2), p_->dim, nullptr);
+        Flat a(p_, s1, 0), b(p_, s2, 1);
+        int r = p_->motion_fn(p_->motion_user, a.data(), b.data(), p_->dim, nullptr);
         return count(r);
     }
 
@@ -496,7 +586,8 @@ public:
             return false;
         }
         double t = 0.0;
-        int r = p_->motion_fn(p_->motion_user, p_->values(s1), p_->values(s2), p_->dim, &t);
+        Flat a(p_, s1, 0), b(p_, s2, 1);
+        int r = p_->motion_fn(p_->motion_user, a.data(), b.data(), p_->dim, &t);
         if (count(r)) return true;
         if (!std::isfinite(t)) t = 0.0;
         t = std::clamp(t, 0.0, 1.0);
@@ -524,7 +615,8 @@ public:
         : ob::GoalRegion(si), p_(p) {}
     double distanceGoal(const ob::State *st) const override {
         if (p_->aborted.load(std::memory_order_relaxed)) return std::numeric_limits<double>::infinity();
-        double d = p_->goal_fn(p_->goal_user, p_->values(st), p_->dim);
+        Flat q(p_, st, 0);
+        double d = p_->goal_fn(p_->goal_user, q.data(), p_->dim);
         if (std::isnan(d)) {
             p_->aborted.store(true);
             return std::numeric_limits<double>::infinity();
@@ -557,6 +649,36 @@ void require_planner(const ompl_shim_problem *p) {
     if (!p->planner) fail(OMPL_SHIM_NOT_READY, "no planner has been set");
 }
 
+// A linear projection of the flat values of a compound state (OMPL's RealVector projections
+// read a RealVectorStateSpace's array and have no counterpart for a compound space).
+class FlatLinearProjection : public ob::ProjectionEvaluator {
+public:
+    FlatLinearProjection(const ompl_shim_problem *p, Eigen::MatrixXd m)
+        : ob::ProjectionEvaluator(p->space.get()), p_(p), m_(std::move(m)) {}
+    unsigned int getDimension() const override { return static_cast<unsigned int>(m_.rows()); }
+    void project(const ob::State *state, Eigen::Ref<Eigen::VectorXd> projection) const override {
+        Flat q(p_, state, 0);
+        projection = m_ * Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(p_->dim));
+    }
+
+private:
+    const ompl_shim_problem *p_;
+    Eigen::MatrixXd m_;
+};
+
+// Registers the projection given by m: OMPL's linear projection in a plain space, the flat one
+// in a compound space.
+void register_projection(ompl_shim_problem *p, const Eigen::MatrixXd &m) {
+    ob::ProjectionEvaluatorPtr proj;
+    if (p->parts.empty())
+        proj = std::make_shared<ob::RealVectorLinearProjectionEvaluator>(p->space.get(), m);
+    else
+        proj = std::make_shared<FlatLinearProjection>(p, m);
+    p->space->registerDefaultProjection(proj);
+    proj->setup();
+    p->projection_installed = true;
+}
+
 // OMPL's default projection for a RealVectorStateSpace, re-created with its randomness drawn
 // from the problem's seeds: above two dimensions a random linear projection to
 // max(2, ceil(log(dim))) dimensions (as OMPL does); up to two dimensions the identity, as a
@@ -569,10 +691,7 @@ void install_seeded_projection(ompl_shim_problem *p) {
     Eigen::MatrixXd m;
     if (from <= 2) {
         m = Eigen::MatrixXd::Identity(from, from);
-        auto proj = std::make_shared<ob::RealVectorLinearProjectionEvaluator>(p->space.get(), m);
-        p->space->registerDefaultProjection(proj);
-        proj->setup();
-        p->projection_installed = true;
+        register_projection(p, m);
         return;
     }
     unsigned int to = std::max(2u, static_cast<unsigned int>(std::ceil(std::log(double(from)))));
@@ -584,13 +703,11 @@ void install_seeded_projection(ompl_shim_problem *p) {
         for (unsigned int k = 0; k < i; ++k) m.row(i) -= m.row(i).dot(m.row(k)) * m.row(k);
         m.row(i).normalize();
     }
-    std::vector<double> scale = p->space->getBounds().getDifference();
-    for (unsigned int j = 0; j < from; ++j)
-        if (std::fabs(scale[j]) > std::numeric_limits<double>::epsilon()) m.col(j) /= scale[j];
-    auto proj = std::make_shared<ob::RealVectorLinearProjectionEvaluator>(p->space.get(), m);
-    p->space->registerDefaultProjection(proj);
-    proj->setup();
-    p->projection_installed = true;
+    for (unsigned int j = 0; j < from; ++j) {
+        double scale = p->upper[j] - p->lower[j];
+        if (std::fabs(scale) > std::numeric_limits<double>::epsilon()) m.col(j) /= scale;
+    }
+    register_projection(p, m);
 }
 
 // Sets an objective's cost threshold to "anything goes" and restores it on scope exit.
@@ -728,36 +845,114 @@ const char *ompl_shim_unsupported_planner_reason(size_t index) {
     return index < ompl_shim_unsupported_planner_count() ? kUnsupported[index].reason : nullptr;
 }
 
+}  // extern "C"
+
+namespace {
+
+// Builds a problem over one RealVectorStateSpace (parts empty) or a CompoundStateSpace of one
+// RealVectorStateSpace per part (weight 1 each), with the flat bounds.
+std::unique_ptr<ompl_shim_problem> make_problem(size_t dim, std::vector<size_t> parts,
+                                                const double *lower, const double *upper,
+                                                uint64_t seed) {
+    require(dim > 0, "the space needs at least one dimension");
+    require(lower != nullptr && upper != nullptr, "null bounds");
+    for (size_t i = 0; i < dim; ++i) {
+        if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]) || !(lower[i] < upper[i])) {
+            fail(OMPL_SHIM_BAD_ARGUMENT, "bounds of dimension " + std::to_string(i) +
+                                             " are not finite with lower < upper");
+        }
+    }
+    auto p = std::make_unique<ompl_shim_problem>();
+    p->dim = dim;
+    p->parts = std::move(parts);
+    p->lower.assign(lower, lower + dim);
+    p->upper.assign(upper, upper + dim);
+    p->seeds = std::make_shared<SeedSource>(seed);
+    std::shared_ptr<SeedSource> seeds = p->seeds;
+    auto real_space = [&](size_t from, size_t n) {
+        auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned int>(n));
+        ob::RealVectorBounds bounds(static_cast<unsigned int>(n));
+        for (size_t i = 0; i < n; ++i) {
+            bounds.setLow(static_cast<unsigned int>(i), lower[from + i]);
+            bounds.setHigh(static_cast<unsigned int>(i), upper[from + i]);
+        }
+        space->setBounds(bounds);
+        space->setStateSamplerAllocator([seeds](const ob::StateSpace *s) -> ob::StateSamplerPtr {
+            return std::make_shared<SeededSampler>(s, seeds->next());
+        });
+        return space;
+    };
+    if (p->parts.empty()) {
+        p->space = real_space(0, dim);
+    } else {
+        auto compound = std::make_shared<ob::CompoundStateSpace>();
+        size_t at = 0;
+        for (size_t i = 0; i < p->parts.size(); ++i) {
+            auto part = real_space(at, p->parts[i]);
+            part->setName("part" + std::to_string(i));
+            compound->addSubspace(part, 1.0);
+            at += p->parts[i];
+        }
+        compound->lock();
+        compound->setStateSamplerAllocator(
+            [seeds](const ob::StateSpace *s) -> ob::StateSamplerPtr {
+                return std::make_shared<SeededCompoundSampler>(s->as<ob::CompoundStateSpace>(),
+                                                               seeds->next());
+            });
+        p->space = compound;
+    }
+    p->si = std::make_shared<ob::SpaceInformation>(p->space);
+    p->pdef = std::make_shared<ob::ProblemDefinition>(p->si);
+    return p;
+}
+
+}  // namespace
+
+extern "C" {
+
 ompl_shim_status ompl_shim_problem_new(size_t dim, const double *lower, const double *upper,
                                        uint64_t seed, ompl_shim_problem **out, char *msg,
                                        size_t msg_len) {
     return guard(msg, msg_len, [&] {
         require(out != nullptr, "null output handle");
         *out = nullptr;
-        require(dim > 0, "the space needs at least one dimension");
-        require(lower != nullptr && upper != nullptr, "null bounds");
-        auto p = std::make_unique<ompl_shim_problem>();
-        p->dim = dim;
-        p->seeds = std::make_shared<SeedSource>(seed);
-        p->space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned int>(dim));
-        ob::RealVectorBounds bounds(static_cast<unsigned int>(dim));
-        for (size_t i = 0; i < dim; ++i) {
-            if (!std::isfinite(lower[i]) || !std::isfinite(upper[i]) || !(lower[i] < upper[i])) {
-                fail(OMPL_SHIM_BAD_ARGUMENT, "bounds of dimension " + std::to_string(i) +
-                                                 " are not finite with lower < upper");
-            }
-            bounds.setLow(static_cast<unsigned int>(i), lower[i]);
-            bounds.setHigh(static_cast<unsigned int>(i), upper[i]);
+        *out = make_problem(dim, {}, lower, upper, seed).release();
+    });
+}
+
+ompl_shim_status ompl_shim_problem_new_compound(size_t parts, const size_t *part_dims,
+                                                const double *lower, const double *upper,
+                                                uint64_t seed, ompl_shim_problem **out,
+                                                char *msg, size_t msg_len) {
+    return guard(msg, msg_len, [&] {
+        require(out != nullptr, "null output handle");
+        *out = nullptr;
+        require(parts > 0, "the compound space needs at least one part");
+        require(part_dims != nullptr, "null part dimensions");
+        size_t dim = 0;
+        for (size_t i = 0; i < parts; ++i) {
+            if (part_dims[i] == 0)
+                fail(OMPL_SHIM_BAD_ARGUMENT, "part " + std::to_string(i) + " has no dimensions");
+            dim += part_dims[i];
         }
-        p->space->setBounds(bounds);
-        std::shared_ptr<SeedSource> seeds = p->seeds;
-        p->space->setStateSamplerAllocator(
-            [seeds](const ob::StateSpace *s) -> ob::StateSamplerPtr {
-                return std::make_shared<SeededSampler>(s, seeds->next());
-            });
-        p->si = std::make_shared<ob::SpaceInformation>(p->space);
-        p->pdef = std::make_shared<ob::ProblemDefinition>(p->si);
-        *out = p.release();
+        *out = make_problem(dim, std::vector<size_t>(part_dims, part_dims + parts), lower, upper,
+                            seed)
+                   .release();
+    });
+}
+
+ompl_shim_status ompl_shim_problem_distance(const ompl_shim_problem *p, const double *a,
+                                            const double *b, size_t dim, double *out, char *msg,
+                                            size_t msg_len) {
+    return guard(msg, msg_len, [&] {
+        require_problem(p);
+        require(out != nullptr, "null output");
+        require_state(p, a, dim, "first state");
+        require_state(p, b, dim, "second state");
+        ob::ScopedState<> sa(p->space), sb(p->space);
+        p->copy_in(sa.get(), a);
+        p->copy_in(sb.get(), b);
+        *out = p->space->distance(sa.get(), sb.get());
     });
 }
 
@@ -811,7 +1006,7 @@ ompl_shim_status ompl_shim_problem_set_start(ompl_shim_problem *p, const double 
         require_problem(p);
         require_state(p, q, dim, "start");
         ob::ScopedState<> start(p->space);
-        for (size_t i = 0; i < dim; ++i) start[static_cast<unsigned int>(i)] = q[i];
+        p->copy_in(start.get(), q);
         p->pdef->clearStartStates();
         p->pdef->addStartState(start);
         p->has_start = true;
@@ -829,7 +1024,7 @@ ompl_shim_status ompl_shim_problem_set_goal_states(ompl_shim_problem *p, const d
         for (size_t k = 0; k < count; ++k) require_state(p, q + k * dim, dim, "goal");
         auto to_state = [&](size_t k) {
             ob::ScopedState<> g(p->space);
-            for (size_t i = 0; i < dim; ++i) g[static_cast<unsigned int>(i)] = q[k * dim + i];
+            p->copy_in(g.get(), q + k * dim);
             return g;
         };
         if (count == 1) {
@@ -1079,10 +1274,8 @@ ompl_shim_status ompl_shim_problem_path(const ompl_shim_problem *p, double *out,
         if (path_states) *path_states = n;
         if (capacity < n * p->dim) fail(OMPL_SHIM_BUFFER_TOO_SMALL, "path buffer too small");
         require(out != nullptr || n == 0, "null output buffer");
-        for (size_t k = 0; k < n; ++k) {
-            const double *v = p->values(p->path->getState(static_cast<unsigned int>(k)));
-            std::copy(v, v + p->dim, out + k * p->dim);
-        }
+        for (size_t k = 0; k < n; ++k)
+            p->copy_out(p->path->getState(static_cast<unsigned int>(k)), out + k * p->dim);
     });
 }
 

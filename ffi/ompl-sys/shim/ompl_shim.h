@@ -1,5 +1,6 @@
 /*
- * Relay's C ABI over the system OMPL (1.5.x), geometric planning in a RealVectorStateSpace.
+ * Relay's C ABI over the system OMPL (1.5.x), geometric planning in a RealVectorStateSpace or a
+ * CompoundStateSpace of RealVectorStateSpaces.
  *
  * Rules (see DESIGN.md, "FFI rules"):
  *  - every handle is opaque and freed by its *_free function;
@@ -100,7 +101,21 @@ typedef struct ompl_shim_problem ompl_shim_problem;
 ompl_shim_status ompl_shim_problem_new(size_t dim, const double *lower, const double *upper,
                                        uint64_t seed, ompl_shim_problem **out, char *msg,
                                        size_t msg_len);
+/* A CompoundStateSpace of `parts` RealVectorStateSpaces (weight 1 each), part i of
+ * part_dims[i] dimensions, with the bounds of all parts flat in `lower`/`upper` (part 0's
+ * first). Every state this problem takes or gives (callbacks, start, goals, path, distance)
+ * is flat too: all parts' values in order, sum(part_dims) of them. The space's distance is
+ * OMPL's compound one, the sum of the parts' Euclidean distances. */
+ompl_shim_status ompl_shim_problem_new_compound(size_t parts, const size_t *part_dims,
+                                                const double *lower, const double *upper,
+                                                uint64_t seed, ompl_shim_problem **out,
+                                                char *msg, size_t msg_len);
 void ompl_shim_problem_free(ompl_shim_problem *problem);
+
+/* The space's distance (StateSpace::distance) between two flat states of `dim` values. */
+ompl_shim_status ompl_shim_problem_distance(const ompl_shim_problem *problem, const double *a,
+                                            const double *b, size_t dim, double *out,
+                                            char *msg, size_t msg_len);
 
 ompl_shim_status ompl_shim_problem_set_state_validity(ompl_shim_problem *problem,
                                                       ompl_shim_state_validity_fn fn, void *user,
