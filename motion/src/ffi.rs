@@ -154,7 +154,18 @@ pub enum MotionCheck {
 }
 
 type StateFn = dyn Fn(&[f64]) -> bool + Send + Sync;
-type MotionFn = dyn Fn(&[f64], &[f64]) -> MotionCheck + Send + Sync;
+/// Whether the caller of a motion check reads `last_valid` of an invalid edge (OMPL's
+/// `checkMotion` with or without its `lastValid` argument). When it does not, a validator may
+/// stop at the first invalid state it finds, wherever on the edge that is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LastValid {
+    /// `last_valid` is read: it must be a fraction up to which the edge is valid.
+    Wanted,
+    /// `last_valid` is ignored.
+    NotWanted,
+}
+
+type MotionFn = dyn Fn(&[f64], &[f64], LastValid) -> MotionCheck + Send + Sync;
 type GoalFn = dyn Fn(&[f64]) -> f64 + Send + Sync;
 
 /// A closure the shim calls back, with its panic slot and a call counter.
@@ -234,7 +245,12 @@ extern "C" fn motion_trampoline(
     let cb = unsafe { &*(user as *const Callback<MotionFn>) };
     // SAFETY: OMPL passes two states of `n` values valid for the call.
     let (a, b) = unsafe { (state(a, n), state(b, n)) };
-    match cb.guarded(|f| f(a, b)) {
+    let wanted = if last_valid.is_null() {
+        LastValid::NotWanted
+    } else {
+        LastValid::Wanted
+    };
+    match cb.guarded(|f| f(a, b, wanted)) {
         Some(MotionCheck::Valid) => 1,
         Some(MotionCheck::Invalid { last_valid: t }) => {
             if !last_valid.is_null() {

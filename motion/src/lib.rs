@@ -42,7 +42,7 @@ pub mod timing;
 
 pub use config::{CostConvergence, Objective, ParamValue, PlannerConfig, Termination};
 pub use error::{MotionError, ShimStatus};
-pub use ffi::MotionCheck;
+pub use ffi::{LastValid, MotionCheck};
 pub use outcome::{Path, PlanOutcome, Solution, SolveStats};
 pub use planner::{Goal, GoalDistance, JointBounds, Planner};
 pub use registry::{

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use crate::astar::{self, Lattice, LatticeGoal};
 use crate::config::{Objective, PlannerConfig};
 use crate::error::{MotionError, ShimStatus};
-use crate::ffi::{self, MotionCheck, ShimFailure, SolveOptions};
+use crate::ffi::{self, LastValid, MotionCheck, ShimFailure, SolveOptions};
 use crate::outcome::{Path, PlanOutcome, Solution, SolveStats};
 use crate::registry::{self, ParamInfo};
 
@@ -352,11 +352,24 @@ impl Planner {
     where
         F: Fn(&[f64], &[f64]) -> MotionCheck + Send + Sync + 'static,
     {
+        self.set_motion_validator_with(move |a, b, _| f(a, b));
+    }
+
+    /// [`Planner::set_motion_validator`] with a validator told whether the planner reads
+    /// `last_valid` of an invalid edge: when it does not ([`LastValid::NotWanted`], e.g.
+    /// RRTConnect's extensions), the validator may stop at the first invalid state it meets
+    /// instead of searching for the earliest one.
+    pub fn set_motion_validator_with<F>(&mut self, f: F)
+    where
+        F: Fn(&[f64], &[f64], LastValid) -> MotionCheck + Send + Sync + 'static,
+    {
         match &mut self.backend {
             Backend::Ompl(p) => p
                 .set_motion_validity(Some(Box::new(f)))
                 .expect("the shim accepts a non-null motion callback"),
-            Backend::Lattice(l) => l.set_motion_validity(Some(Box::new(f))),
+            Backend::Lattice(l) => {
+                l.set_motion_validity(Some(Box::new(move |a, b| f(a, b, LastValid::Wanted))))
+            }
         }
     }
 

@@ -12,6 +12,7 @@ use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use motion::multi::{Mode, QuerySpace, compare_modes_in};
+use motion::scene::collision_checks_on_this_thread;
 use motion::scene::{Scene, plan_joint_motion};
 use motion::{MotionCheck, PlannerConfig};
 use rand::{Rng, SeedableRng};
@@ -284,13 +285,16 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
         let mut times = Vec::with_capacity(args.queries);
         let mut solved = 0usize;
         let mut states_checked = 0u64;
+        let mut passes = 0u64;
         for i in 0..args.queries {
             let q = &queries[i % queries.len()];
             config.seed = args.seed + i as u64;
+            let before = collision_checks_on_this_thread();
             let t = Instant::now();
             let solution = plan_joint_motion(&scene, &q.robot, &q.start, &q.goal, &config)
                 .with_context(|| format!("{}: [planner]", scenario.path.display()))?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
+            passes += collision_checks_on_this_thread() - before;
             states_checked += solution.stats.state_checks;
             if let Some(path) = solution.outcome.exact_path() {
                 let ok = path.states().zip(path.states().skip(1)).all(|(a, b)| {
@@ -331,10 +335,12 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
             writeln!(
                 out,
                 "{} {name}: {solved}/{} solved, median {median:.3} ms, p95 {p95:.3} ms, \
-                 {:.0} state checks per query; {:.0} collision checks/s",
+                 {:.0} OMPL state checks and {:.0} collision checks (edges included) per \
+                 query; {:.0} collision checks/s",
                 scenario.name,
                 args.queries,
                 states_checked as f64 / args.queries.max(1) as f64,
+                passes as f64 / args.queries.max(1) as f64,
                 checks_per_s
             )?;
         }

@@ -3,14 +3,19 @@
 use super::error::{SceneError, check_joint_vector};
 use super::query::{Inflation, Pass};
 use super::{Scene, check_resolution};
-use crate::MotionCheck;
+use crate::{LastValid, MotionCheck};
 
 /// Visits `1..=steps`: `steps` first, then by bisection, so a blocked edge is usually found
-/// after a few visits; returns the first `i` for which `bad(i)` holds, if any, searching
-/// `1..i` for an earlier one once one is found.
-fn first_bad(steps: usize, mut bad: impl FnMut(usize) -> bool) -> Option<usize> {
-    let earliest = |upto: usize, bad: &mut dyn FnMut(usize) -> bool| {
-        (1..=upto).find(|&i| bad(i)).unwrap_or(upto)
+/// after a few visits; returns the first `i` for which `bad(i)` holds, if any — with
+/// [`LastValid::Wanted`] searching `1..i` for an earlier one once one is found.
+fn first_bad(
+    steps: usize,
+    last_valid: LastValid,
+    mut bad: impl FnMut(usize) -> bool,
+) -> Option<usize> {
+    let earliest = |upto: usize, bad: &mut dyn FnMut(usize) -> bool| match last_valid {
+        LastValid::Wanted => (1..=upto).find(|&i| bad(i)).unwrap_or(upto),
+        LastValid::NotWanted => upto,
     };
     if bad(steps) {
         return Some(earliest(steps, &mut bad));
@@ -55,15 +60,20 @@ impl Scene {
         check_joint_vector(robot, "a", a, dof)?;
         check_joint_vector(robot, "b", b, dof)?;
         check_resolution(resolution_rad)?;
-        Ok(self.check_motion_index(r, a, b, resolution_rad))
+        Ok(self.check_motion_index(r, a, b, resolution_rad, LastValid::Wanted))
     }
 
+    /// [`Scene::check_motion`] of robot `r` (inputs checked by the caller). With
+    /// [`LastValid::NotWanted`] the check stops at the first invalid state it finds, and an
+    /// invalid edge's `last_valid` is the fraction before that state, which need not be the
+    /// earliest: the edge up to it is not known valid.
     pub(crate) fn check_motion_index(
         &self,
         r: usize,
         a: &[f64],
         b: &[f64],
         resolution: f64,
+        last_valid: LastValid,
     ) -> MotionCheck {
         let span = a
             .iter()
@@ -83,7 +93,7 @@ impl Scene {
             }
             !self.is_valid_index(r, &q)
         };
-        match first_bad(steps, bad) {
+        match first_bad(steps, last_valid, bad) {
             None => MotionCheck::Valid,
             Some(i) => MotionCheck::Invalid {
                 last_valid: (i - 1) as f64 / steps as f64,
@@ -201,5 +211,22 @@ pub(crate) fn check_tolerance(tolerance: f64) -> Result<(), SceneError> {
         Err(SceneError::InvalidArgument(format!(
             "the edge tolerance must be a positive length in metres, not {tolerance}"
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_earliest_bad_state_is_searched_only_when_wanted() {
+        let bad = |i: usize| (3..=4).contains(&i) || (8..=10).contains(&i);
+        assert_eq!(first_bad(10, LastValid::Wanted, bad), Some(3));
+        // The end is checked first; without a last valid state wanted, that is the answer.
+        assert_eq!(first_bad(10, LastValid::NotWanted, bad), Some(10));
+        let inner = |i: usize| i == 4;
+        assert_eq!(first_bad(10, LastValid::NotWanted, inner), Some(4));
+        assert_eq!(first_bad(10, LastValid::NotWanted, |_| false), None);
+        assert_eq!(first_bad(10, LastValid::Wanted, |_| false), None);
     }
 }

@@ -26,7 +26,9 @@ mod error;
 mod geometry;
 mod mesh;
 mod multi;
+mod placed;
 mod plan;
+use placed::Placed;
 mod pose;
 mod query;
 mod robot;
@@ -46,7 +48,7 @@ pub use plan::plan_joint_motion;
 pub use pose::{
     CollidingGoal, PoseGoalOptions, PoseGoals, PoseOutcome, PosePlan, plan_pose_motion, pose_goals,
 };
-pub use query::Proximity;
+pub use query::{Proximity, collision_checks_on_this_thread};
 
 pub(crate) use multi::check_edge;
 pub(crate) use pose::ik_goals;
@@ -108,7 +110,7 @@ fn ordered(a: Key, b: Key) -> (Key, Key) {
 struct Obstacle {
     id: String,
     shape: SharedShape,
-    pose: Isometry3<f64>,
+    placed: Placed,
     aabb: Aabb,
 }
 
@@ -132,8 +134,8 @@ struct Object {
     /// The object's world pose (where it is held, when attached).
     pose: Isometry3<f64>,
     attached: Option<Attachment>,
-    /// The shape's world pose and AABB.
-    world: (Isometry3<f64>, Aabb),
+    /// The shape's world placement and AABB.
+    world: (Placed, Aabb),
 }
 
 /// Default edge-checking resolution of [`plan_joint_motion`], in radians per joint.
@@ -339,6 +341,7 @@ impl Scene {
     pub fn set_base_pose(&mut self, robot: &str, pose: Isometry3<f64>) -> Result<(), SceneError> {
         let r = self.robot_index(robot)?;
         self.robots[r].base_pose = pose;
+        self.robots[r].base_frame = placed::Frame::from_isometry(&pose);
         let q = self.robots[r].q.clone();
         self.robots[r].set_configuration(q);
         self.update_attached(r);
@@ -398,8 +401,8 @@ impl Scene {
         let aabb = shape.compute_aabb(&pose);
         self.obstacles.push(Obstacle {
             id: id.to_owned(),
+            placed: Placed::new(shape.as_ref(), &pose),
             shape,
-            pose,
             aabb,
         });
         let leaves: Vec<Aabb> = self.obstacles.iter().map(|o| o.aabb).collect();
@@ -429,13 +432,14 @@ impl Scene {
         let (shape, inner) = geometry.to_parry()?;
         let world_pose = pose * inner;
         let aabb = shape.compute_aabb(&world_pose);
+        let placed = Placed::new(shape.as_ref(), &world_pose);
         self.objects.push(Object {
             id: id.to_owned(),
             shape,
             inner,
             pose,
             attached: None,
-            world: (world_pose, aabb),
+            world: (placed, aabb),
         });
         Ok(())
     }
@@ -537,7 +541,7 @@ impl Scene {
         let aabb = obj.shape.compute_aabb(&world);
         let obj = &mut self.objects[o];
         obj.pose = pose;
-        obj.world = (world, aabb);
+        obj.world = (Placed::new(obj.shape.as_ref(), &world), aabb);
     }
 
     // ----- margin and resolution -----

@@ -15,6 +15,7 @@ use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::shape::Shape;
 
 use super::error::{SceneError, check_joint_vector};
+use super::placed::Placed;
 use super::query::pair_collides;
 use super::robot::Posed;
 use super::{Key, Scene, check_resolution};
@@ -25,7 +26,7 @@ use crate::planner::JointBounds;
 struct Posee<'a> {
     key: Key,
     shape: &'a dyn Shape,
-    iso: Isometry3<f64>,
+    placed: Placed,
     aabb: Aabb,
 }
 
@@ -34,8 +35,8 @@ impl Posee<'_> {
         self.aabb.loosened(margin).intersects(&other.aabb)
             && !scene.allowed(self.key, other.key)
             && pair_collides(
-                (self.shape, &self.iso, &self.aabb),
-                (other.shape, &other.iso, &other.aabb),
+                (self.shape, &self.placed, &self.aabb),
+                (other.shape, &other.placed, &other.aabb),
                 margin,
             )
     }
@@ -162,9 +163,7 @@ impl Scene {
     pub(crate) fn tip_position_index(&self, r: usize, q: &[f64]) -> nalgebra::Vector3<f64> {
         let mut frames = Vec::new();
         self.robots[r].frames(q, &mut frames);
-        frames
-            .last()
-            .map_or_else(nalgebra::Vector3::zeros, |f| f.translation.vector)
+        frames.last().map_or_else(nalgebra::Vector3::zeros, |f| f.t)
     }
 
     /// The robot's base pose.
@@ -198,10 +197,10 @@ impl Scene {
             .shapes
             .iter()
             .zip(&posed.shapes)
-            .map(|(s, (iso, aabb))| Posee {
+            .map(|(s, (placed, aabb))| Posee {
                 key: Key::Link(r as u32, s.link as u32),
                 shape: s.shape.as_ref(),
-                iso: *iso,
+                placed: *placed,
                 aabb: *aabb,
             })
             .collect();
@@ -211,7 +210,7 @@ impl Scene {
                 v.push(Posee {
                     key: Key::Object(o as u32),
                     shape: obj.shape.as_ref(),
-                    iso,
+                    placed: Placed::new(obj.shape.as_ref(), &iso),
                     aabb: obj.shape.compute_aabb(&iso),
                 });
             }
@@ -278,7 +277,11 @@ impl Scene {
                 }
                 for &(i, j) in &pair.shapes {
                     let (a, b) = (&v[i as usize], &v[j as usize]);
-                    if pair_collides((a.shape, &a.iso, &a.aabb), (b.shape, &b.iso, &b.aabb), 0.0) {
+                    if pair_collides(
+                        (a.shape, &a.placed, &a.aabb),
+                        (b.shape, &b.placed, &b.aabb),
+                        0.0,
+                    ) {
                         return false;
                     }
                 }
@@ -311,7 +314,7 @@ impl Scene {
             .map(|(o, obj)| Posee {
                 key: Key::Object(o as u32),
                 shape: obj.shape.as_ref(),
-                iso: obj.world.0,
+                placed: obj.world.0,
                 aabb: obj.world.1,
             })
             .collect();
@@ -326,10 +329,10 @@ impl Scene {
                     .shapes
                     .iter()
                     .zip(&other.posed.shapes)
-                    .map(|(s, (iso, aabb))| Posee {
+                    .map(|(s, (placed, aabb))| Posee {
                         key: Key::Link(k as u32, s.link as u32),
                         shape: s.shape.as_ref(),
-                        iso: *iso,
+                        placed: *placed,
                         aabb: *aabb,
                     })
                     .collect(),
@@ -358,7 +361,7 @@ impl Scene {
                     let b = Posee {
                         key: Key::Obstacle(o),
                         shape: ob.shape.as_ref(),
-                        iso: ob.pose,
+                        placed: ob.placed,
                         aabb: ob.aabb,
                     };
                     if a.hits(self, &b, margin) {

@@ -183,7 +183,9 @@ fn scene_planner(
     let s = Arc::clone(scene);
     planner.set_state_validity(move |q| s.is_valid_index(r, q));
     let s = Arc::clone(scene);
-    planner.set_motion_validator(move |a, b| s.check_motion_index(r, a, b, resolution));
+    planner.set_motion_validator_with(move |a, b, last_valid| {
+        s.check_motion_index(r, a, b, resolution, last_valid)
+    });
     Ok(planner)
 }
 

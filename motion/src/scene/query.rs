@@ -1,10 +1,10 @@
 //! Joint-state queries: validity, colliding pairs, distance to the nearest body.
 use std::cell::RefCell;
 
-use nalgebra::Isometry3;
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
-use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::Shape;
+
+use super::placed::{Placed, distance, within};
 
 use super::error::check_joint_vector;
 use super::robot::Posed;
@@ -12,6 +12,17 @@ use super::{Body, Key, Scene, ordered};
 
 /// Up to this many static obstacles, a linear scan of their AABBs beats the BVH's traversal.
 const LINEAR_SCAN_OBSTACLES: usize = 32;
+
+thread_local! {
+    static PASSES: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// The number of single-robot collision passes (one per state checked, plain or inflated)
+/// this thread has run: a deterministic measure of a planner's collision-checking work, for
+/// benchmarks (the same seed gives the same count).
+pub fn collision_checks_on_this_thread() -> u64 {
+    PASSES.with(|c| c.get())
+}
 
 /// The nearest pair of bodies found by [`Scene::distance`].
 #[derive(Debug, Clone, PartialEq)]
@@ -29,7 +40,7 @@ pub struct Proximity {
 struct Inst<'a> {
     key: Key,
     shape: &'a dyn Shape,
-    iso: Isometry3<f64>,
+    placed: Placed,
     aabb: Aabb,
     /// How far the shape may sweep around this pose (certified edge checks; else 0): it
     /// collides with anything closer than that.
@@ -75,10 +86,10 @@ impl Scene {
             .shapes
             .iter()
             .zip(&posed.shapes)
-            .map(|(s, (iso, aabb))| Inst {
+            .map(|(s, (placed, aabb))| Inst {
                 key: Key::Link(ru, s.link as u32),
                 shape: s.shape.as_ref(),
-                iso: *iso,
+                placed: *placed,
                 aabb: *aabb,
                 eps: 0.0,
             })
@@ -92,7 +103,7 @@ impl Scene {
                     moving.push(Inst {
                         key,
                         shape: obj.shape.as_ref(),
-                        iso,
+                        placed: Placed::new(obj.shape.as_ref(), &iso),
                         aabb: obj.shape.compute_aabb(&iso),
                         eps: 0.0,
                     });
@@ -100,7 +111,7 @@ impl Scene {
                 _ => around.push(Inst {
                     key,
                     shape: obj.shape.as_ref(),
-                    iso: obj.world.0,
+                    placed: obj.world.0,
                     aabb: obj.world.1,
                     eps: 0.0,
                 }),
@@ -110,19 +121,15 @@ impl Scene {
             if k == r {
                 continue;
             }
-            around.extend(
-                other
-                    .shapes
-                    .iter()
-                    .zip(&other.posed.shapes)
-                    .map(|(s, (iso, aabb))| Inst {
-                        key: Key::Link(k as u32, s.link as u32),
-                        shape: s.shape.as_ref(),
-                        iso: *iso,
-                        aabb: *aabb,
-                        eps: 0.0,
-                    }),
-            );
+            around.extend(other.shapes.iter().zip(&other.posed.shapes).map(
+                |(s, (placed, aabb))| Inst {
+                    key: Key::Link(k as u32, s.link as u32),
+                    shape: s.shape.as_ref(),
+                    placed: *placed,
+                    aabb: *aabb,
+                    eps: 0.0,
+                },
+            ));
         }
         Posing { moving, around }
     }
@@ -162,6 +169,7 @@ impl Scene {
         thread_local! {
             static POSED: RefCell<Posed> = RefCell::new(Posed::default());
         }
+        PASSES.with(|c| c.set(c.get() + 1));
         POSED.with(|cell| {
             let mut fresh;
             let mut guard = cell.try_borrow_mut();
@@ -172,10 +180,11 @@ impl Scene {
                     &mut fresh
                 }
             };
-            self.robots[r].pose(q, posed);
             if pass == Pass::Exhaustive {
+                self.robots[r].pose(q, posed);
                 self.collide_reference(r, posed, out)
             } else {
+                self.robots[r].pose_frames(q, posed);
                 self.collide_posed(r, posed, pass, inflation, out)
             }
         })
@@ -183,12 +192,14 @@ impl Scene {
 
     /// The collision pass with broad phases, cheapest and likeliest tests first: each link's
     /// AABB against the obstacles (a linear scan of their AABBs for small scenes, the BVH for
-    /// large ones) and then its shapes; the other robots link AABB by link AABB; free
-    /// objects; self-collision by link pairs; held objects last.
+    /// large ones) and then its shapes, from the tip down — distal links sweep the most space
+    /// and collide most often, and each link's shapes are posed only when the pass reaches
+    /// it; the other robots link AABB by link AABB; free objects; self-collision by link
+    /// pairs; held objects last. `posed` holds the frames ([`Robot::pose_frames`]).
     fn collide_posed(
         &self,
         r: usize,
-        posed: &Posed,
+        posed: &mut Posed,
         pass: Pass,
         inflation: Option<&Inflation>,
         out: &mut Vec<(Key, Key)>,
@@ -197,39 +208,19 @@ impl Scene {
         let ru = r as u32;
         let margin = self.margin;
         let mut hit = false;
-        let inst = |i: usize| Inst {
+        let inst_in = |posed: &Posed, i: usize| Inst {
             key: Key::Link(ru, robot.shapes[i].link as u32),
             shape: robot.shapes[i].shape.as_ref(),
-            iso: posed.shapes[i].0,
+            placed: posed.shapes[i].0,
             aabb: posed.shapes[i].1,
             eps: inflation.map_or(0.0, |f| f.shapes[i]),
         };
         let link_eps = |l: usize| inflation.map_or(0.0, |f| f.links[l]);
-        // Objects this robot holds (usually none: no allocation then).
-        let mut held: Vec<Inst<'_>> = Vec::new();
-        for (o, obj) in self.objects.iter().enumerate() {
-            if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
-                let iso = robot.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
-                let eps = inflation.map_or(0.0, |f| {
-                    let local = robot.links[a.link].offset * a.grasp * obj.inner;
-                    let sphere = obj.shape.compute_local_bounding_sphere();
-                    let extent = (local * sphere.center).coords.norm() + sphere.radius;
-                    robot.sweep(robot.links[a.link].frame, extent, &f.w)
-                });
-                held.push(Inst {
-                    key: Key::Object(o as u32),
-                    shape: obj.shape.as_ref(),
-                    iso,
-                    aabb: obj.shape.compute_aabb(&iso),
-                    eps,
-                });
-            }
-        }
         let mut test = |a: &Inst<'_>, b: &Inst<'_>, m: f64, out: &mut Vec<(Key, Key)>| -> bool {
             let m = m + a.eps + b.eps;
             if !a.aabb.loosened(m).intersects(&b.aabb)
                 || self.allowed(a.key, b.key)
-                || !narrow(a.shape, &a.iso, b.shape, &b.iso, m)
+                || !within(a.shape, &a.placed, b.shape, &b.placed, m)
             {
                 return false;
             }
@@ -255,15 +246,40 @@ impl Scene {
             }
             false
         };
-        // 1. Obstacles, link by link.
-        for (link, span) in &robot.link_spans {
+        // 1. Obstacles, link by link from the tip, posing each link's shapes on the way.
+        for k in (0..robot.link_spans.len()).rev() {
+            robot.pose_span(k, posed);
+            let (link, span) = &robot.link_spans[k];
             let region = posed.links[*link].loosened(margin + link_eps(*link));
             let stop = near_obstacles(&region, &mut |o| {
                 let b = self.obstacle_inst(o);
-                span.clone().any(|i| test(&inst(i), &b, margin, out))
+                span.clone()
+                    .any(|i| test(&inst_in(posed, i), &b, margin, out))
             });
             if stop {
                 return true;
+            }
+        }
+        let posed: &Posed = posed;
+        let inst = |i: usize| inst_in(posed, i);
+        // Objects this robot holds (usually none: no allocation then).
+        let mut held: Vec<Inst<'_>> = Vec::new();
+        for (o, obj) in self.objects.iter().enumerate() {
+            if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
+                let iso = robot.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
+                let eps = inflation.map_or(0.0, |f| {
+                    let local = robot.links[a.link].offset * a.grasp * obj.inner;
+                    let sphere = obj.shape.compute_local_bounding_sphere();
+                    let extent = (local * sphere.center).coords.norm() + sphere.radius;
+                    robot.sweep(robot.links[a.link].frame, extent, &f.w)
+                });
+                held.push(Inst {
+                    key: Key::Object(o as u32),
+                    shape: obj.shape.as_ref(),
+                    placed: Placed::new(obj.shape.as_ref(), &iso),
+                    aabb: obj.shape.compute_aabb(&iso),
+                    eps,
+                });
             }
         }
         for a in &held {
@@ -284,7 +300,7 @@ impl Scene {
                 let theirs = |j: usize| Inst {
                     key: Key::Link(k as u32, other.shapes[j].link as u32),
                     shape: other.shapes[j].shape.as_ref(),
-                    iso: other.posed.shapes[j].0,
+                    placed: other.posed.shapes[j].0,
                     aabb: other.posed.shapes[j].1,
                     eps: 0.0,
                 };
@@ -321,7 +337,7 @@ impl Scene {
             let b = Inst {
                 key: Key::Object(o as u32),
                 shape: obj.shape.as_ref(),
-                iso: obj.world.0,
+                placed: obj.world.0,
                 aabb: obj.world.1,
                 eps: 0.0,
             };
@@ -384,7 +400,7 @@ impl Scene {
         let p = self.posing(r, posed);
         let margin = self.margin;
         let test = |a: &Inst<'_>, b: &Inst<'_>, m: f64, out: &mut Vec<(Key, Key)>| -> bool {
-            if self.allowed(a.key, b.key) || !narrow(a.shape, &a.iso, b.shape, &b.iso, m) {
+            if self.allowed(a.key, b.key) || !within(a.shape, &a.placed, b.shape, &b.placed, m) {
                 return false;
             }
             out.push(ordered(a.key, b.key));
@@ -416,7 +432,7 @@ impl Scene {
         Inst {
             key: Key::Obstacle(o as u32),
             shape: ob.shape.as_ref(),
-            iso: ob.pose,
+            placed: ob.placed,
             aabb: ob.aabb,
             eps: 0.0,
         }
@@ -496,7 +512,7 @@ impl Scene {
             if best.is_some_and(|(d, _, _)| bound >= d) {
                 return;
             }
-            let d = query::distance(&a.iso, a.shape, &b.iso, b.shape).unwrap_or(0.0);
+            let d = distance(a.shape, &a.placed, b.shape, &b.placed);
             if best.is_none_or(|(bd, _, _)| d < bd) {
                 best = Some((d, a.key, b.key));
             }
@@ -517,32 +533,13 @@ impl Scene {
     }
 }
 
-/// The narrow phase: whether two posed shapes are closer than `margin` (or intersect).
-fn narrow(
-    sa: &dyn Shape,
-    ia: &Isometry3<f64>,
-    sb: &dyn Shape,
-    ib: &Isometry3<f64>,
-    margin: f64,
-) -> bool {
-    if margin > 0.0 {
-        // An unsupported pair is conservatively a collision (our shapes are all convex).
-        match query::closest_points(ia, sa, ib, sb, margin) {
-            Ok(ClosestPoints::Disjoint) => false,
-            Ok(_) | Err(_) => true,
-        }
-    } else {
-        query::intersection_test(ia, sa, ib, sb).unwrap_or(true)
-    }
-}
-
-/// Broad then narrow phase for one pair of posed shapes `(shape, pose, world AABB)`.
+/// Broad then narrow phase for one pair of placed shapes `(shape, placement, world AABB)`.
 pub(crate) fn pair_collides(
-    a: (&dyn Shape, &Isometry3<f64>, &Aabb),
-    b: (&dyn Shape, &Isometry3<f64>, &Aabb),
+    a: (&dyn Shape, &Placed, &Aabb),
+    b: (&dyn Shape, &Placed, &Aabb),
     margin: f64,
 ) -> bool {
-    a.2.loosened(margin).intersects(b.2) && narrow(a.0, a.1, b.0, b.1, margin)
+    a.2.loosened(margin).intersects(b.2) && within(a.0, a.1, b.0, b.1, margin)
 }
 
 /// Distance between two AABBs (0 if they overlap): a lower bound of the shapes' distance.

@@ -15,6 +15,7 @@ use parry3d_f64::shape::SharedShape;
 
 use super::error::SceneError;
 use super::geometry::{Geometry, isometry_from_urdf};
+use super::placed::{Frame, LocalShape, Placed};
 
 /// How a chain segment moves.
 #[derive(Debug, Clone, Copy)]
@@ -28,6 +29,8 @@ enum Motion {
 #[derive(Debug, Clone)]
 struct Segment {
     origin: Isometry3<f64>,
+    /// `origin` as a matrix frame, for forward kinematics.
+    origin_frame: Frame,
     motion: Motion,
 }
 
@@ -41,30 +44,20 @@ pub(crate) struct LinkShape {
     /// The shape's pose in that frame.
     pub(crate) local: Isometry3<f64>,
     pub(crate) shape: SharedShape,
-    /// The shape's AABB in its own frame (the world AABB is this box's world AABB: a little
-    /// looser than the shape's own for rotated cylinders, much cheaper to compute).
+    /// The shape placed in its frame, in the form the narrow phase needs.
+    pub(crate) placement: LocalShape,
+    /// The shape's AABB in its own frame (the world AABB of shapes other than balls,
+    /// capsules and boxes is this box's world AABB: a little looser than the shape's own,
+    /// much cheaper to compute).
     pub(crate) local_aabb: Aabb,
-    /// The radius of a ball (its world AABB is exact and cheaper still).
-    pub(crate) ball: Option<f64>,
-    /// A capsule's segment end points (in its own frame) and radius: its world AABB is the
-    /// end points' box grown by the radius, exact and cheap.
-    pub(crate) capsule: Option<(nalgebra::Point3<f64>, nalgebra::Point3<f64>, f64)>,
 }
 
 impl LinkShape {
-    /// A conservative world AABB of the shape at `iso`.
-    pub(crate) fn world_aabb(&self, iso: &Isometry3<f64>) -> Aabb {
-        if let Some(r) = self.ball {
-            let c = nalgebra::Point3::from(iso.translation.vector);
-            let h = Vector3::repeat(r);
-            return Aabb::new(c - h, c + h);
-        }
-        if let Some((a, b, r)) = self.capsule {
-            let (a, b) = (iso * a, iso * b);
-            let h = Vector3::repeat(r);
-            return Aabb::new(a.inf(&b) - h, a.sup(&b) + h);
-        }
-        self.local_aabb.transform_by(iso)
+    /// The shape placed in the world when its frame is at `frame`, and its world AABB.
+    #[inline]
+    pub(crate) fn place(&self, frame: &Frame) -> (Placed, Aabb) {
+        self.placement
+            .place(frame, |iso| self.local_aabb.transform_by(iso))
     }
 }
 
@@ -85,10 +78,13 @@ pub(crate) struct LinkInfo {
 /// World poses and AABBs of a robot's shapes at one configuration.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Posed {
-    pub(crate) frames: Vec<Isometry3<f64>>,
-    pub(crate) shapes: Vec<(Isometry3<f64>, Aabb)>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) shapes: Vec<(Placed, Aabb)>,
     /// Per link, the union of its shapes' AABBs (invalid for links without shapes).
     pub(crate) links: Vec<Aabb>,
+    /// Per entry of [`Robot::link_spans`], whether its shapes are posed yet (see
+    /// [`Robot::pose_frames`]).
+    pub(crate) done: Vec<bool>,
 }
 
 /// The self-collision tests of one link pair: the pair's link AABBs first, then its shapes.
@@ -125,6 +121,8 @@ pub(crate) struct Robot {
     /// URDF parent/child neighbours of each link (indices into `links`).
     pub(crate) neighbours: Vec<Vec<usize>>,
     pub(crate) base_pose: Isometry3<f64>,
+    /// `base_pose` as a matrix frame.
+    pub(crate) base_frame: Frame,
     /// The configuration the robot stands at when other robots are checked against it.
     pub(crate) q: Vec<f64>,
     /// Its shapes posed at `q`.
@@ -171,6 +169,7 @@ impl Robot {
             .iter()
             .map(|s| Segment {
                 origin: s.origin,
+                origin_frame: Frame::from_isometry(&s.origin),
                 motion: match s.joint_type {
                     JointType::Fixed => Motion::Fixed,
                     JointType::Revolute | JointType::Continuous => {
@@ -306,18 +305,14 @@ impl Robot {
                             what: e.to_string(),
                         })?;
                 let local_aabb = shape.compute_local_aabb();
-                let ball = shape.as_ball().map(|b| b.radius);
-                let capsule = shape
-                    .as_capsule()
-                    .map(|c| (c.segment.a, c.segment.b, c.radius));
+                let local = info.offset * origin * inner;
                 shapes.push(LinkShape {
                     link: li,
                     frame: info.frame,
-                    local: info.offset * origin * inner,
+                    local,
+                    placement: LocalShape::new(shape.as_ref(), &local),
                     shape,
                     local_aabb,
-                    ball,
-                    capsule,
                 });
             }
         }
@@ -355,6 +350,7 @@ impl Robot {
             link_spans,
             neighbours,
             base_pose,
+            base_frame: Frame::from_isometry(&base_pose),
             q: Vec::new(),
             posed: Posed::default(),
             self_pairs: Vec::new(),
@@ -387,21 +383,21 @@ impl Robot {
 
     /// World frames (0 = base, `k + 1` = end of segment `k`) at `q` (length checked by the
     /// caller).
-    pub(crate) fn frames(&self, q: &[f64], out: &mut Vec<Isometry3<f64>>) {
+    pub(crate) fn frames(&self, q: &[f64], out: &mut Vec<Frame>) {
         out.clear();
-        let mut t = self.base_pose;
+        let mut t = self.base_frame;
         out.push(t);
         let mut qi = 0;
         for s in &self.segments {
-            t *= s.origin;
+            t = t.then(&s.origin_frame);
             match s.motion {
                 Motion::Fixed => {}
                 Motion::Revolute(axis) => {
-                    t *= UnitQuaternion::from_axis_angle(&axis, q[qi]);
+                    t = t.rotated(&axis, q[qi]);
                     qi += 1;
                 }
                 Motion::Prismatic(axis) => {
-                    t *= Translation3::from(axis.into_inner() * q[qi]);
+                    t = t.translated(&(axis.into_inner() * q[qi]));
                     qi += 1;
                 }
             }
@@ -411,16 +407,46 @@ impl Robot {
 
     /// Poses every shape at `q`.
     pub(crate) fn pose(&self, q: &[f64], out: &mut Posed) {
+        self.pose_frames(q, out);
+        for k in 0..self.link_spans.len() {
+            self.pose_span(k, out);
+        }
+    }
+
+    /// Poses the frames at `q` and none of the shapes yet: a collision pass poses them link
+    /// by link ([`Robot::pose_span`]) as it reaches them, so a state rejected early costs
+    /// only the links it looked at.
+    pub(crate) fn pose_frames(&self, q: &[f64], out: &mut Posed) {
         self.frames(q, &mut out.frames);
+        let unposed = (
+            Placed::Ball {
+                c: nalgebra::Point3::origin(),
+                r: 0.0,
+            },
+            Aabb::new_invalid(),
+        );
         out.shapes.clear();
+        out.shapes.resize(self.shapes.len(), unposed);
         out.links.clear();
         out.links.resize(self.links.len(), Aabb::new_invalid());
-        for s in &self.shapes {
-            let iso = out.frames[s.frame] * s.local;
-            let aabb = s.world_aabb(&iso);
-            out.links[s.link].merge(&aabb);
-            out.shapes.push((iso, aabb));
+        out.done.clear();
+        out.done.resize(self.link_spans.len(), false);
+    }
+
+    /// Poses the shapes of `link_spans[k]` (frames posed by [`Robot::pose_frames`]).
+    #[inline]
+    pub(crate) fn pose_span(&self, k: usize, out: &mut Posed) {
+        if out.done[k] {
+            return;
         }
+        let (link, range) = &self.link_spans[k];
+        for i in range.clone() {
+            let s = &self.shapes[i];
+            let (placed, aabb) = s.place(&out.frames[s.frame]);
+            out.links[*link].merge(&aabb);
+            out.shapes[i] = (placed, aabb);
+        }
+        out.done[k] = true;
     }
 
     /// Moves the robot to `q` (length and finiteness checked by the caller).
@@ -432,9 +458,9 @@ impl Robot {
     }
 
     /// The world pose of link `link` given posed frames.
-    pub(crate) fn link_pose(&self, frames: &[Isometry3<f64>], link: usize) -> Isometry3<f64> {
+    pub(crate) fn link_pose(&self, frames: &[Frame], link: usize) -> Isometry3<f64> {
         let l = &self.links[link];
-        frames[l.frame] * l.offset
+        frames[l.frame].isometry() * l.offset
     }
 
     /// The index of a link by name.
@@ -668,7 +694,7 @@ mod tests {
             r.frames(&q, &mut fa);
             r.frames(&q2, &mut fb);
             for (f, reach) in r.frame_reach.iter().enumerate() {
-                let moved = (fa[f].translation.vector - fb[f].translation.vector).norm();
+                let moved = (fa[f].t - fb[f].t).norm();
                 let bound: f64 = reach.iter().zip(&d).map(|(r, d)| r * d.abs()).sum();
                 assert!(
                     moved <= bound + 1e-12,
@@ -694,6 +720,7 @@ mod tests {
         r.frames(&q, &mut frames);
         assert_eq!(frames.len(), kdl.len() + 1);
         for (a, b) in frames[1..].iter().zip(&kdl) {
+            let a = a.isometry();
             assert!((a.translation.vector - b.translation.vector).norm() < 1e-9);
             assert!(a.rotation.angle_to(&b.rotation) < 1e-9);
         }
