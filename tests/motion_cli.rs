@@ -289,3 +289,164 @@ fn bench_motion_arms_prints_one_json_line_per_mode() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("has 1 robots"), "{}", stderr(&o));
 }
+
+const SHELVES_CELL: &str = "scenarios/panda_shelves_cell.toml";
+
+/// A robot id with its start and goal joint vectors.
+type ArmQuery = (String, Vec<f64>, Vec<f64>);
+
+/// Each arm's start and goal in the shelves cell, by robot, from its `[[queries]]`.
+fn shelves_cell() -> (Scenario, Vec<ArmQuery>) {
+    let scenario = Scenario::load(repo(SHELVES_CELL)).unwrap();
+    let queries = scenario
+        .queries
+        .iter()
+        .map(|q| match &q.goal {
+            relay::scenario::QueryGoal::Joints(g) => (q.robot.clone(), q.start.clone(), g.clone()),
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    (scenario, queries)
+}
+
+#[test]
+fn the_shelves_cell_starts_and_goals_are_valid_together_in_every_combination() {
+    let (scenario, queries) = shelves_cell();
+    assert_eq!(scenario.robots.len(), 4);
+    let ids: Vec<&str> = scenario.robots.iter().map(|r| r.id.as_str()).collect();
+    let robots: Vec<&str> = queries.iter().map(|q| q.0.as_str()).collect();
+    assert_eq!(robots, ids, "one query per arm, in robot order");
+    let scene = scenario.build_scene().unwrap();
+    // Every mix of arms at their starts and at their goals: what both planners pass through.
+    for mask in 0..(1u32 << ids.len()) {
+        let qs: Vec<&[f64]> = queries
+            .iter()
+            .enumerate()
+            .map(|(i, q)| if mask >> i & 1 == 1 { &q.2 } else { &q.1 }.as_slice())
+            .collect();
+        assert!(
+            scene.is_valid_together(&ids, &qs).unwrap(),
+            "mask {mask:04b}"
+        );
+    }
+    // The narrow part is real: at every start and goal, each of the first four joints collides
+    // when moved 0.2 rad one way or the other (the cabinet's windows and lids), where in
+    // panda_shelves (the same start and goal under open shelf boards) joint 1 moves freely.
+    let blocked = |scene: &motion::scene::Scene, robot: &str, q: &[f64], j: usize| {
+        [0.2, -0.2].iter().any(|d| {
+            let mut moved = q.to_vec();
+            moved[j] += d;
+            !scene.is_valid(robot, &moved).unwrap()
+        })
+    };
+    for (robot, start, goal) in &queries {
+        for q in [start, goal] {
+            for j in 0..4 {
+                assert!(
+                    blocked(&scene, robot, q, j),
+                    "{robot}: joint {j} is free at {q:?}"
+                );
+            }
+        }
+    }
+    let open = Scenario::load(repo(SHELVES))
+        .unwrap()
+        .build_scene()
+        .unwrap();
+    let (_, start, goal) = &queries[0];
+    assert!(!blocked(&open, "panda", start, 0) && !blocked(&open, "panda", goal, 0));
+}
+
+#[test]
+fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
+    let (scenario, queries) = shelves_cell();
+    let fresh = || scenario.build_scene().unwrap();
+    let mut scene = std::sync::Arc::new(fresh());
+    let moves: Vec<motion::multi::Move> = queries
+        .iter()
+        .map(|(robot, _, goal)| motion::multi::Move::joints(robot.clone(), goal.clone()))
+        .collect();
+    let mut config = scenario.planner.clone();
+    config.seed = 3;
+    config.time_limit = 20.0;
+    let out = motion::multi::plan_prioritised(
+        &mut scene,
+        &moves,
+        &motion::multi::PrioritisedOptions::default(),
+        &config,
+    )
+    .unwrap();
+    assert!(out.is_complete(), "{:?}", out.failure);
+    assert_eq!(out.motions.len(), 4);
+    let mut check = fresh();
+    let fine = check.edge_resolution() / 4.0;
+    assert_eq!(
+        motion::multi::check_sequence(&mut check, &out.motions, fine).unwrap(),
+        None
+    );
+    for (robot, _, goal) in &queries {
+        assert_eq!(check.configuration(robot).unwrap(), goal.as_slice());
+    }
+}
+
+#[test]
+fn bench_motion_arms_runs_the_scenarios_queries() {
+    let o = relay(&[
+        "bench",
+        "motion",
+        SHELVES_CELL,
+        "--arms",
+        "2",
+        "--queries-in",
+        "scenario",
+        "--queries",
+        "1",
+        "--time-limit",
+        "5",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let modes: Vec<&str> = lines.iter().map(|l| l["mode"].as_str().unwrap()).collect();
+    assert_eq!(modes, ["prioritised", "centralised"]);
+    for l in &lines {
+        assert_eq!(l["scene"], "panda_shelves_cell");
+        assert_eq!(l["arms"], 2);
+        assert_eq!(l["queries"], 1);
+        assert!((0.0..=1.0).contains(&l["success_rate"].as_f64().unwrap()));
+    }
+    // A scenario without a query for every arm, and an unknown mode: errors, exit 2.
+    let o = relay(&[
+        "bench",
+        "motion",
+        "scenarios/panda_cell4.toml",
+        "--arms",
+        "2",
+        "--queries-in",
+        "scenario",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no [[queries]] entry for robot 'arm0'"),
+        "{}",
+        stderr(&o)
+    );
+    let o = relay(&[
+        "bench",
+        "motion",
+        SHELVES_CELL,
+        "--arms",
+        "2",
+        "--queries-in",
+        "everywhere",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("'everywhere' is not one of shared, exchange, anywhere, scenario"),
+        "{}",
+        stderr(&o)
+    );
+}

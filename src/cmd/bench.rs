@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use motion::multi::{Mode, QuerySpace, compare_modes_in};
+use motion::multi::{Mode, MultiQuery, QuerySpace, compare_modes_in, compare_modes_on};
 use motion::scene::collision_checks_on_this_thread;
 use motion::scene::{Scene, plan_joint_motion};
 use motion::{MotionCheck, PlannerConfig};
@@ -61,7 +61,9 @@ pub struct MotionBenchArgs {
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=8))]
     pub arms: Option<u16>,
     /// With `--arms`: where the queries put the tools — `shared` (over the arms' shared
-    /// workspace), `exchange` (each goal where the next arm's tool starts) or `anywhere`.
+    /// workspace), `exchange` (each goal where the next arm's tool starts), `anywhere`, or
+    /// `scenario` (the scenario's `[[queries]]`: query k of each of the N arms together make
+    /// the k-th multi-arm query, repeated in turn, each run with its own seed).
     #[arg(long, default_value = "shared")]
     pub queries_in: String,
     /// One JSON line per planner:
@@ -189,6 +191,41 @@ fn retarget(config: &mut PlannerConfig, name: &str, dof: usize) -> anyhow::Resul
     Ok(())
 }
 
+/// The scenario's joint queries grouped for the arms `ids`: the k-th multi-arm query is the
+/// k-th `[[queries]]` entry of each arm (as many as the arm with the fewest has).
+fn scenario_queries(scenario: &Scenario, ids: &[&str]) -> anyhow::Result<Vec<MultiQuery>> {
+    let file = scenario.path.display();
+    let mut per_arm: Vec<Vec<(Vec<f64>, Vec<f64>)>> = vec![Vec::new(); ids.len()];
+    for (i, q) in scenario.queries.iter().enumerate() {
+        let Some(a) = ids.iter().position(|id| *id == q.robot) else {
+            continue;
+        };
+        let goal = match &q.goal {
+            QueryGoal::Joints(g) => g.clone(),
+            QueryGoal::Pose(_) => bail!(
+                "{file}: queries[{i}]: tool-pose goals are not benchmarked with --arms; give \
+                 joint goals"
+            ),
+        };
+        per_arm[a].push((q.start.clone(), goal));
+    }
+    if let Some(a) = per_arm.iter().position(Vec::is_empty) {
+        bail!(
+            "{file}: --queries-in scenario: no [[queries]] entry for robot '{}'",
+            ids[a]
+        );
+    }
+    let sets = per_arm.iter().map(Vec::len).min().unwrap_or(0);
+    Ok((0..sets)
+        .map(|k| {
+            per_arm
+                .iter()
+                .map(|qs| qs[k].clone())
+                .unzip::<Vec<f64>, Vec<f64>, Vec<_>, Vec<_>>()
+        })
+        .collect())
+}
+
 fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
     let scenario = Scenario::load(&args.scenario)?;
     let file = args.scenario.display();
@@ -199,10 +236,13 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
         );
     }
     let space = match args.queries_in.as_str() {
-        "shared" => QuerySpace::Shared,
-        "exchange" => QuerySpace::Exchange,
-        "anywhere" => QuerySpace::Anywhere,
-        other => bail!("--queries-in: '{other}' is not one of shared, exchange, anywhere"),
+        "shared" => Some(QuerySpace::Shared),
+        "exchange" => Some(QuerySpace::Exchange),
+        "anywhere" => Some(QuerySpace::Anywhere),
+        "scenario" => None,
+        other => {
+            bail!("--queries-in: '{other}' is not one of shared, exchange, anywhere, scenario")
+        }
     };
     let mut scene = Arc::new(scenario.build_scene()?);
     let ids: Vec<&str> = scenario.robots[..arms]
@@ -218,8 +258,17 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
         config.time_limit = t;
     }
     config.seed = args.seed;
-    let reports = compare_modes_in(&mut scene, &ids, args.queries, args.seed, space, &config)
-        .with_context(|| format!("{file}: --arms {arms}"))?;
+    let reports = match space {
+        Some(space) => compare_modes_in(&mut scene, &ids, args.queries, args.seed, space, &config),
+        None => {
+            let sets = scenario_queries(&scenario, &ids)?;
+            let qs: Vec<MultiQuery> = (0..args.queries)
+                .map(|i| sets[i % sets.len()].clone())
+                .collect();
+            compare_modes_on(&mut scene, &ids, &qs, &config)
+        }
+    }
+    .with_context(|| format!("{file}: --arms {arms}"))?;
     let mut out = std::io::stdout().lock();
     for r in reports {
         let mode = match r.mode {
