@@ -72,11 +72,54 @@ fn whole_edge_motion_validator_is_used() {
     assert!(path_is_valid(s.outcome.exact_path().expect("exact path")));
 }
 
+/// Whether the segment `a -> b` misses the wall, exactly: the wall is the open box |x| < 0.1,
+/// y < 0.5, and y is linear along the part of the segment inside the slab |x| < 0.1.
+fn segment_free(a: &[f64], b: &[f64]) -> bool {
+    let (x0, dx) = (a[0], b[0] - a[0]);
+    let (lo, hi) = if dx.abs() < 1e-15 {
+        if x0.abs() >= 0.1 {
+            return true;
+        }
+        (0.0, 1.0)
+    } else {
+        let (t1, t2) = ((-0.1 - x0) / dx, (0.1 - x0) / dx);
+        (t1.min(t2).max(0.0), t1.max(t2).min(1.0))
+    };
+    let y = |t: f64| a[1] + t * (b[1] - a[1]);
+    lo >= hi || y(lo).min(y(hi)) >= 0.5
+}
+
+fn segments_free(path: &motion::Path) -> bool {
+    path.states()
+        .zip(path.states().skip(1))
+        .all(|(a, b)| segment_free(a, b))
+}
+
+/// The wall problem with the exact segment test as motion validator (so that simplified
+/// shortcuts are checked exactly, not at states).
+fn exact_wall_planner(config: &PlannerConfig) -> Planner {
+    let mut p = wall_planner(config);
+    p.set_motion_validator(|a, b| {
+        if segment_free(a, b) {
+            MotionCheck::Valid
+        } else {
+            MotionCheck::Invalid { last_valid: 0.0 }
+        }
+    });
+    p
+}
+
 #[test]
 fn simplification_and_interpolation() {
+    // The exact test itself: the straight line is blocked, a detour over the wall is not, a
+    // corner clip is caught.
+    assert!(!segment_free(&[-0.5, -0.5], &[0.5, -0.5]));
+    assert!(segment_free(&[-0.5, 0.5], &[0.5, 0.5]));
+    assert!(!segment_free(&[-0.2, 0.6], &[0.0, 0.45]));
+    assert!(segment_free(&[-0.2, 0.6], &[0.2, 0.6]));
     let mut raw = PlannerConfig::new("RRT");
     raw.seed = 3;
-    let raw_path = wall_planner(&raw)
+    let raw_path = exact_wall_planner(&raw)
         .solve()
         .unwrap()
         .outcome
@@ -86,7 +129,7 @@ fn simplification_and_interpolation() {
     let mut simp = raw.clone();
     simp.simplify = true;
     simp.simplify_time = Some(0.5);
-    let simp_path = wall_planner(&simp)
+    let simp_path = exact_wall_planner(&simp)
         .solve()
         .unwrap()
         .outcome
@@ -94,10 +137,10 @@ fn simplification_and_interpolation() {
         .unwrap()
         .clone();
     assert!(simp_path.length() <= raw_path.length() + 1e-9);
-    assert!(path_is_valid(&simp_path));
+    assert!(segments_free(&simp_path));
     let mut interp = simp.clone();
     interp.interpolate = Some(50);
-    let interp_path = wall_planner(&interp)
+    let interp_path = exact_wall_planner(&interp)
         .solve()
         .unwrap()
         .outcome
@@ -105,7 +148,7 @@ fn simplification_and_interpolation() {
         .unwrap()
         .clone();
     assert_eq!(interp_path.len(), 50);
-    assert!(path_is_valid(&interp_path));
+    assert!(segments_free(&interp_path));
 }
 
 #[test]

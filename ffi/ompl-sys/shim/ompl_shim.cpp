@@ -40,6 +40,7 @@
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
 #include <ompl/base/samplers/informed/RejectionInfSampler.h>
 #include <ompl/base/spaces/RealVectorStateProjections.h>
+#include <ompl/tools/config/MagicConstants.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/StateSpace.h>
 #include <ompl/base/terminationconditions/CostConvergenceTerminationCondition.h>
@@ -667,13 +668,34 @@ private:
 };
 
 // Registers the projection given by m: OMPL's linear projection in a plain space, the flat one
-// in a compound space.
+// in a compound space. Its bounds are exact — the image of the joint box under m — and its
+// cell sizes a twentieth of their extents (OMPL's PROJECTION_DIMENSION_SPLITS), so that
+// setting it up samples nothing: OMPL would otherwise estimate the bounds from 100 sampled
+// states in every setup, a fixed cost larger than a whole easy query's planning.
 void register_projection(ompl_shim_problem *p, const Eigen::MatrixXd &m) {
     ob::ProjectionEvaluatorPtr proj;
     if (p->parts.empty())
         proj = std::make_shared<ob::RealVectorLinearProjectionEvaluator>(p->space.get(), m);
     else
         proj = std::make_shared<FlatLinearProjection>(p, m);
+    auto rows = static_cast<unsigned int>(m.rows());
+    ob::RealVectorBounds bounds(rows);
+    std::vector<double> cells(rows);
+    for (unsigned int i = 0; i < rows; ++i) {
+        double lo = 0.0, hi = 0.0;
+        for (Eigen::Index j = 0; j < m.cols(); ++j) {
+            double a = m(i, j) * p->lower[static_cast<size_t>(j)];
+            double b = m(i, j) * p->upper[static_cast<size_t>(j)];
+            lo += std::min(a, b);
+            hi += std::max(a, b);
+        }
+        if (!(hi > lo)) hi = lo + 1.0;  // a zero row: any positive extent
+        bounds.setLow(i, lo);
+        bounds.setHigh(i, hi);
+        cells[i] = (hi - lo) / ompl::magic::PROJECTION_DIMENSION_SPLITS;
+    }
+    proj->setBounds(bounds);
+    proj->setCellSizes(cells);
     p->space->registerDefaultProjection(proj);
     proj->setup();
     p->projection_installed = true;
@@ -1172,8 +1194,10 @@ ompl_shim_status ompl_shim_problem_solve(ompl_shim_problem *p,
             return;
         }
 
-        if (!p->si->isSetup()) p->si->setup();
+        // The projection first: the space's setup would otherwise register and set up OMPL's
+        // own (unseeded, sampled) default projection.
         install_seeded_projection(p);
+        if (!p->si->isSetup()) p->si->setup();
         // Optimising planners without an objective would allocate their own path-length
         // objective (and with it, for informed planners, an unseeded informed sampler). Give
         // them the seeded one with the threshold OMPL's own default has: zero (use the whole
