@@ -202,7 +202,10 @@ fn scene_mut(scene: &mut Arc<Scene>) -> Result<&mut Scene, SceneError> {
 /// Plans robot `r` from `start` to `goal` with the robots `ignored` left out of the scene
 /// (none: the whole scene). Validity is the scene's group pass ([`Scene::is_valid_ignoring`],
 /// the same rules as [`Scene::is_valid`], tested equal), the one the centralised planner
-/// uses, so the two modes are compared on the same collision code.
+/// uses, so the two modes are compared on the same collision code. A motion the robot will
+/// make (nothing ignored) in a scene with an [`Scene::edge_tolerance`] is planned as a
+/// single-arm query is, its path proven free edge by edge
+/// ([`crate::scene::plan_joint_motion`]'s certification and repair).
 fn plan_ignoring(
     scene: &Arc<Scene>,
     r: usize,
@@ -211,6 +214,9 @@ fn plan_ignoring(
     ignored: &[usize],
     config: &PlannerConfig,
 ) -> Result<Solution, SceneError> {
+    if ignored.is_empty() && scene.edge_tolerance().is_some() {
+        return crate::scene::plan_goal(scene, r, start, goal, config);
+    }
     let bounds = scene.joint_bounds(scene.robot_id(r))?;
     let mut planner = Planner::new(&bounds, config)?;
     let resolution = scene.edge_resolution();

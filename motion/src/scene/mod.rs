@@ -44,6 +44,7 @@ use parry3d_f64::shape::SharedShape;
 
 pub use error::SceneError;
 pub use geometry::Geometry;
+pub(crate) use plan::plan_goal;
 pub use plan::plan_joint_motion;
 pub use pose::{
     CollidingGoal, PoseGoalOptions, PoseGoals, PoseOutcome, PosePlan, plan_pose_motion, pose_goals,
