@@ -2,7 +2,7 @@
 //! or certified (every configuration of the edge proven free, within a tolerance in metres).
 use super::error::{SceneError, check_joint_vector};
 use super::query::{Inflation, Pass};
-use super::{Scene, check_resolution};
+use super::{Key, Scene, check_resolution};
 use crate::{LastValid, MotionCheck};
 
 /// Visits `1..=steps`: `steps` first, then by bisection, so a blocked edge is usually found
@@ -157,9 +157,9 @@ impl Scene {
         };
         let mut q = vec![0.0; a.len()];
         let mut scratch = Vec::new();
-        // Is the stretch [t0, t1] free? Its middle is checked with every shape grown by what
-        // it sweeps over the stretch.
-        let mut free = |t0: f64, t1: f64| {
+        // Sets `inflation` and `q` for the stretch [t0, t1]: its middle, every shape grown by
+        // what it sweeps over the stretch.
+        let stretch = |t0: f64, t1: f64, inflation: &mut Inflation, q: &mut [f64]| {
             let half = 0.5 * (t1 - t0);
             for (e, w) in inflation.shapes.iter_mut().zip(&whole) {
                 *e = w * half;
@@ -175,30 +175,49 @@ impl Scene {
             for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
                 *v = x + t * (y - x);
             }
-            scratch.clear();
-            !self.collide_inflated(r, &q, Pass::First, Some(&inflation), &mut scratch)
         };
         // A stretch that fails is halved (halving what its shapes sweep) down to
         // REFINE_LEVELS times, so only a true contact, or a pass within about
-        // tolerance / 2^REFINE_LEVELS, rejects the edge.
-        let mut stack: Vec<(f64, f64, u32)> = (0..steps)
-            .rev()
-            .map(|i| (i as f64 / steps as f64, (i + 1) as f64 / steps as f64, 0))
-            .collect();
-        while let Some((t0, t1, level)) = stack.pop() {
-            if free(t0, t1) {
+        // tolerance / 2^REFINE_LEVELS, rejects the edge. A stretch's inflated check proves
+        // every pair it does not report free over the whole stretch, so the halves re-test
+        // only the pairs that failed ([`Scene::collide_pairs_inflated`]).
+        let mut stack: Vec<Refinement> = Vec::new();
+        for i in 0..steps {
+            let (t0, t1) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
+            stretch(t0, t1, &mut inflation, &mut q);
+            scratch.clear();
+            if !self.collide_inflated(r, &q, Pass::First, Some(&inflation), &mut scratch) {
                 continue;
             }
-            if level == REFINE_LEVELS {
-                return MotionCheck::Invalid { last_valid: t0 };
+            // Every pair that fails over this stretch.
+            scratch.clear();
+            self.collide_inflated(r, &q, Pass::All, Some(&inflation), &mut scratch);
+            scratch.sort_unstable();
+            scratch.dedup();
+            stack.clear();
+            stack.push((t0, t1, 0, std::mem::take(&mut scratch)));
+            while let Some((s0, s1, level, pairs)) = stack.pop() {
+                if level == REFINE_LEVELS {
+                    return MotionCheck::Invalid { last_valid: t0 };
+                }
+                let mid = 0.5 * (s0 + s1);
+                for (h0, h1) in [(mid, s1), (s0, mid)] {
+                    stretch(h0, h1, &mut inflation, &mut q);
+                    let mut failing = Vec::new();
+                    self.collide_pairs_inflated(r, &q, &inflation, &pairs, &mut failing);
+                    if !failing.is_empty() {
+                        stack.push((h0, h1, level + 1, failing));
+                    }
+                }
             }
-            let mid = 0.5 * (t0 + t1);
-            stack.push((mid, t1, level + 1));
-            stack.push((t0, mid, level + 1));
         }
         MotionCheck::Valid
     }
 }
+
+/// A stretch still to prove free in a certified check: its ends, its refinement level, and
+/// the pairs that failed over its parent.
+type Refinement = (f64, f64, u32, Vec<(Key, Key)>);
 
 /// How often a rejected stretch of a certified edge is halved before the edge is rejected.
 const REFINE_LEVELS: u32 = 10;
@@ -217,6 +236,114 @@ pub(crate) fn check_tolerance(tolerance: f64) -> Result<(), SceneError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::Geometry;
+    use nalgebra::Isometry3;
+    use rand::{Rng, SeedableRng};
+
+    /// The certified check refining every pair of a failing stretch (the plain algorithm):
+    /// the pair-by-pair refinement must decide every edge the same way.
+    fn certified_reference(scene: &Scene, r: usize, a: &[f64], b: &[f64], tol: f64) -> bool {
+        let robot = &scene.robots[r];
+        let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
+        let whole: Vec<f64> = robot
+            .shape_reach
+            .iter()
+            .map(|reach| reach.iter().zip(&delta).map(|(r, d)| r * d).sum())
+            .collect();
+        let worst = whole.iter().copied().fold(0.0_f64, f64::max);
+        let steps = ((worst / (2.0 * tol)).ceil() as usize).clamp(1, 1 << 24);
+        let mut stack: Vec<(f64, f64, u32)> = (0..steps)
+            .map(|i| (i as f64 / steps as f64, (i + 1) as f64 / steps as f64, 0))
+            .collect();
+        while let Some((t0, t1, level)) = stack.pop() {
+            let half = 0.5 * (t1 - t0);
+            let shapes: Vec<f64> = whole.iter().map(|w| w * half).collect();
+            let mut links = vec![0.0_f64; robot.links.len()];
+            for (s, e) in robot.shapes.iter().zip(&shapes) {
+                links[s.link] = links[s.link].max(*e);
+            }
+            let w: Vec<f64> = delta.iter().map(|d| d * half).collect();
+            let inflation = Inflation { shapes, links, w };
+            let t = 0.5 * (t0 + t1);
+            let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect();
+            if !scene.collide_inflated(r, &q, Pass::First, Some(&inflation), &mut Vec::new()) {
+                continue;
+            }
+            if level == REFINE_LEVELS {
+                return false;
+            }
+            let mid = 0.5 * (t0 + t1);
+            stack.push((mid, t1, level + 1));
+            stack.push((t0, mid, level + 1));
+        }
+        true
+    }
+
+    #[test]
+    fn refining_only_the_failing_pairs_decides_edges_as_refining_all_of_them() {
+        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+        let mut scene = Scene::new();
+        scene
+            .add_robot(
+                "p",
+                urdf,
+                "panda_link0",
+                "panda_hand_tcp",
+                Isometry3::identity(),
+            )
+            .unwrap();
+        // A cage of spheres and a shelf board, as in the benchmark scenes.
+        for (i, (x, y, z)) in [(0.55, 0.0, 0.25), (0.0, 0.55, 0.8), (-0.35, -0.35, 0.25)]
+            .into_iter()
+            .enumerate()
+        {
+            let pose = Isometry3::translation(x, y, z);
+            scene
+                .add_obstacle(&format!("s{i}"), Geometry::Sphere { radius: 0.2 }, pose)
+                .unwrap();
+        }
+        let board = Isometry3::translation(0.55, -0.35, 0.8);
+        scene
+            .add_obstacle("board", Geometry::cuboid(0.5, 0.5, 0.04), board)
+            .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let r = 0;
+        let bounds = scene.robots[r].bounds.clone();
+        let sample = |rng: &mut rand_chacha::ChaCha8Rng| -> Vec<f64> {
+            bounds
+                .iter()
+                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                .collect()
+        };
+        let (mut accepted, mut rejected) = (0, 0);
+        while accepted + rejected < 150 {
+            let a = sample(&mut rng);
+            if !scene.is_valid_index(r, &a) {
+                continue;
+            }
+            // Short edges, so that both outcomes are common.
+            let b: Vec<f64> = sample(&mut rng)
+                .iter()
+                .zip(&a)
+                .map(|(s, x)| x + 0.3 * (s - x))
+                .collect();
+            let ours = scene.check_motion_certified_index(r, &a, &b, 0.02) == MotionCheck::Valid;
+            assert_eq!(
+                ours,
+                certified_reference(&scene, r, &a, &b, 0.02),
+                "{a:?} -> {b:?}"
+            );
+            if ours {
+                accepted += 1;
+            } else {
+                rejected += 1;
+            }
+        }
+        assert!(
+            accepted > 20 && rejected > 20,
+            "{accepted} accepted, {rejected} rejected"
+        );
+    }
 
     #[test]
     fn the_earliest_bad_state_is_searched_only_when_wanted() {

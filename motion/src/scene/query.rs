@@ -17,11 +17,22 @@ thread_local! {
     static PASSES: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
-/// The number of single-robot collision passes (one per state checked, plain or inflated)
-/// this thread has run: a deterministic measure of a planner's collision-checking work, for
+/// The number of single-robot collision passes (one per state checked, plain or inflated,
+/// whole or — in a certified check's refinement — of a few pairs) this thread has run: a deterministic measure of a planner's collision-checking work, for
 /// benchmarks (the same seed gives the same count).
 pub fn collision_checks_on_this_thread() -> u64 {
     PASSES.with(|c| c.get())
+}
+
+/// Runs `f` with this thread's posing buffer (a fresh one if it is in use: a re-entrant call).
+fn with_posed<R>(f: impl FnOnce(&mut Posed) -> R) -> R {
+    thread_local! {
+        static POSED: RefCell<Posed> = RefCell::new(Posed::default());
+    }
+    POSED.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut p) => f(&mut p),
+        Err(_) => f(&mut Posed::default()),
+    })
 }
 
 /// The nearest pair of bodies found by [`Scene::distance`].
@@ -166,20 +177,8 @@ impl Scene {
         inflation: Option<&Inflation>,
         out: &mut Vec<(Key, Key)>,
     ) -> bool {
-        thread_local! {
-            static POSED: RefCell<Posed> = RefCell::new(Posed::default());
-        }
         PASSES.with(|c| c.set(c.get() + 1));
-        POSED.with(|cell| {
-            let mut fresh;
-            let mut guard = cell.try_borrow_mut();
-            let posed: &mut Posed = match &mut guard {
-                Ok(p) => p,
-                Err(_) => {
-                    fresh = Posed::default();
-                    &mut fresh
-                }
-            };
+        with_posed(|posed| {
             if pass == Pass::Exhaustive {
                 self.robots[r].pose(q, posed);
                 self.collide_reference(r, posed, out)
@@ -188,6 +187,152 @@ impl Scene {
                 self.collide_posed(r, posed, pass, inflation, out)
             }
         })
+    }
+
+    /// Re-tests only `pairs` (pairs found by an inflated [`Pass::All`] check) with robot `r`
+    /// at `q`, its shapes grown by `inflation`: the refinement step of a certified edge check,
+    /// where every other pair is already proven free over the whole stretch. Pushes the pairs
+    /// that still collide to `out`; only the links in `pairs` are posed.
+    pub(crate) fn collide_pairs_inflated(
+        &self,
+        r: usize,
+        q: &[f64],
+        inflation: &Inflation,
+        pairs: &[(Key, Key)],
+        out: &mut Vec<(Key, Key)>,
+    ) {
+        let robot = &self.robots[r];
+        let ru = r as u32;
+        PASSES.with(|c| c.set(c.get() + 1));
+        with_posed(|posed| {
+            robot.pose_frames(q, posed);
+            let mine = |k: Key| match k {
+                Key::Link(rr, _) => rr == ru,
+                Key::Object(o) => self.objects[o as usize]
+                    .attached
+                    .as_ref()
+                    .is_some_and(|a| a.robot == r),
+                Key::Obstacle(_) => false,
+            };
+            let mut a_insts: Vec<Inst<'_>> = Vec::new();
+            let mut b_insts: Vec<Inst<'_>> = Vec::new();
+            for &(ka, kb) in pairs {
+                self.insts_of(r, ka, posed, inflation, &mut a_insts);
+                self.insts_of(r, kb, posed, inflation, &mut b_insts);
+                // Within the robot (links and what it holds) no margin, as for self-collision.
+                let m = if mine(ka) && mine(kb) {
+                    0.0
+                } else {
+                    self.margin
+                };
+                let hit = a_insts.iter().any(|a| {
+                    b_insts.iter().any(|b| {
+                        let m = m + a.eps + b.eps;
+                        a.aabb.loosened(m).intersects(&b.aabb)
+                            && within(a.shape, &a.placed, b.shape, &b.placed, m)
+                    })
+                });
+                if hit {
+                    out.push((ka, kb));
+                }
+            }
+        });
+    }
+
+    /// The posed shapes of body `k` (robot `r` posed in `posed`, frames done; its links are
+    /// posed here as needed) into `out`, grown by `inflation` where they move with `r`.
+    fn insts_of<'a>(
+        &'a self,
+        r: usize,
+        k: Key,
+        posed: &mut Posed,
+        inflation: &Inflation,
+        out: &mut Vec<Inst<'a>>,
+    ) {
+        out.clear();
+        let robot = &self.robots[r];
+        match k {
+            Key::Link(rr, l) if rr as usize == r => {
+                let Some(span) = robot
+                    .link_spans
+                    .iter()
+                    .position(|(ll, _)| *ll == l as usize)
+                else {
+                    return;
+                };
+                robot.pose_span(span, posed);
+                for i in robot.link_spans[span].1.clone() {
+                    out.push(Inst {
+                        key: k,
+                        shape: robot.shapes[i].shape.as_ref(),
+                        placed: posed.shapes[i].0,
+                        aabb: posed.shapes[i].1,
+                        eps: inflation.shapes[i],
+                    });
+                }
+            }
+            Key::Link(rr, l) => {
+                let other = &self.robots[rr as usize];
+                for (j, s) in other.shapes.iter().enumerate() {
+                    if s.link == l as usize {
+                        out.push(Inst {
+                            key: k,
+                            shape: s.shape.as_ref(),
+                            placed: other.posed.shapes[j].0,
+                            aabb: other.posed.shapes[j].1,
+                            eps: 0.0,
+                        });
+                    }
+                }
+            }
+            Key::Obstacle(o) => out.push(self.obstacle_inst(o as usize)),
+            Key::Object(o) => {
+                let obj = &self.objects[o as usize];
+                match obj.attached.as_ref().filter(|a| a.robot == r) {
+                    Some(_) => {
+                        for k in 0..robot.link_spans.len() {
+                            robot.pose_span(k, posed);
+                        }
+                        out.push(self.held_inst(r, o as usize, posed, Some(inflation)));
+                    }
+                    None => out.push(Inst {
+                        key: k,
+                        shape: obj.shape.as_ref(),
+                        placed: obj.world.0,
+                        aabb: obj.world.1,
+                        eps: 0.0,
+                    }),
+                }
+            }
+        }
+    }
+
+    /// Object `o`, held by robot `r` (posed in `posed`), with its sweep bound under
+    /// `inflation`.
+    fn held_inst(
+        &self,
+        r: usize,
+        o: usize,
+        posed: &Posed,
+        inflation: Option<&Inflation>,
+    ) -> Inst<'_> {
+        let robot = &self.robots[r];
+        let obj = &self.objects[o];
+        let a = obj.attached.as_ref().expect("a held object");
+        let iso = robot.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
+        let eps = inflation.map_or(0.0, |f| {
+            let local = robot.links[a.link].offset * a.grasp * obj.inner;
+            let sphere = obj.shape.compute_local_bounding_sphere();
+            let extent = (local * sphere.center).coords.norm() + sphere.radius;
+            robot.sweep(robot.links[a.link].frame, extent, &f.w)
+        });
+        Inst {
+            key: Key::Object(o as u32),
+            shape: obj.shape.as_ref(),
+            placed: Placed::new(obj.shape.as_ref(), &iso),
+            aabb: obj.shape.compute_aabb(&iso),
+            eps,
+        }
     }
 
     /// The collision pass with broad phases, cheapest and likeliest tests first: each link's
@@ -265,21 +410,8 @@ impl Scene {
         // Objects this robot holds (usually none: no allocation then).
         let mut held: Vec<Inst<'_>> = Vec::new();
         for (o, obj) in self.objects.iter().enumerate() {
-            if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
-                let iso = robot.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
-                let eps = inflation.map_or(0.0, |f| {
-                    let local = robot.links[a.link].offset * a.grasp * obj.inner;
-                    let sphere = obj.shape.compute_local_bounding_sphere();
-                    let extent = (local * sphere.center).coords.norm() + sphere.radius;
-                    robot.sweep(robot.links[a.link].frame, extent, &f.w)
-                });
-                held.push(Inst {
-                    key: Key::Object(o as u32),
-                    shape: obj.shape.as_ref(),
-                    placed: Placed::new(obj.shape.as_ref(), &iso),
-                    aabb: obj.shape.compute_aabb(&iso),
-                    eps,
-                });
+            if obj.attached.as_ref().is_some_and(|a| a.robot == r) {
+                held.push(self.held_inst(r, o, posed, inflation));
             }
         }
         for a in &held {
