@@ -636,7 +636,7 @@ impl Scene {
         self.robots[r].pose(q, &mut posed);
         let p = self.posing(r, &posed);
         let mut best: Option<(f64, Key, Key)> = None;
-        let mut consider = |a: &Inst<'_>, b: &Inst<'_>| {
+        let consider = |best: &mut Option<(f64, Key, Key)>, a: &Inst<'_>, b: &Inst<'_>| {
             if self.allowed(a.key, b.key) {
                 return;
             }
@@ -646,15 +646,29 @@ impl Scene {
             }
             let d = distance(a.shape, &a.placed, b.shape, &b.placed);
             if best.is_none_or(|(bd, _, _)| d < bd) {
-                best = Some((d, a.key, b.key));
+                *best = Some((d, a.key, b.key));
             }
         };
         for a in &p.moving {
             for b in &p.around {
-                consider(a, b);
+                consider(&mut best, a, b);
             }
-            for o in 0..self.obstacles.len() {
-                consider(a, &self.obstacle_inst(o));
+            // Static obstacles: a best-first search of the BVH, pruned by the AABB gap and
+            // bounded by the nearest pair found so far.
+            let bound = best.map_or(f64::MAX, |(d, _, _)| d);
+            let nearest = self.bvh.find_best(
+                bound,
+                |node, _| aabb_gap(&a.aabb, &node.aabb()),
+                |o, _| {
+                    let b = self.obstacle_inst(o as usize);
+                    (!self.allowed(a.key, b.key))
+                        .then(|| distance(a.shape, &a.placed, b.shape, &b.placed))
+                },
+            );
+            if let Some((o, d)) = nearest
+                && best.is_none_or(|(bd, _, _)| d < bd)
+            {
+                best = Some((d, a.key, Key::Obstacle(o)));
             }
         }
         Ok(best.map(|(distance, a, b)| Proximity {
@@ -682,4 +696,76 @@ fn aabb_gap(a: &Aabb, b: &Aabb) -> f64 {
         s += g * g;
     }
     s.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Geometry;
+    use nalgebra::Isometry3;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn the_bvh_search_finds_the_nearest_of_hundreds_of_obstacles() {
+        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+        let mut scene = Scene::new();
+        scene
+            .add_robot(
+                "p",
+                urdf,
+                "panda_link0",
+                "panda_hand_tcp",
+                Isometry3::identity(),
+            )
+            .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for i in 0..300 {
+            let (x, y, z) = (
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-0.5..1.8),
+            );
+            if (x * x + y * y as f64).sqrt() < 0.9 {
+                continue;
+            }
+            let g = if i % 2 == 0 {
+                Geometry::Sphere { radius: 0.05 }
+            } else {
+                Geometry::cuboid(0.1, 0.05, 0.2)
+            };
+            let pose = Isometry3::new(
+                nalgebra::Vector3::new(x, y, z),
+                nalgebra::Vector3::new(0.3 * i as f64, 0.1, 0.0),
+            );
+            scene.add_obstacle(&format!("o{i}"), g, pose).unwrap();
+        }
+        assert!(scene.obstacle_count() > 100);
+        let bounds = scene.robots[0].bounds.clone();
+        for _ in 0..60 {
+            let q: Vec<f64> = bounds
+                .iter()
+                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                .collect();
+            let near = scene.distance("p", &q).unwrap().unwrap();
+            // Every shape against every obstacle.
+            let mut posed = Posed::default();
+            scene.robots[0].pose(&q, &mut posed);
+            let p = scene.posing(0, &posed);
+            let brute = p
+                .moving
+                .iter()
+                .flat_map(|a| (0..scene.obstacles.len()).map(move |o| (a, o)))
+                .map(|(a, o)| {
+                    let b = scene.obstacle_inst(o);
+                    distance(a.shape, &a.placed, b.shape, &b.placed)
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                (near.distance - brute).abs() < 1e-12,
+                "{} vs {brute}",
+                near.distance
+            );
+            assert!(matches!(near.other, Body::Obstacle(_)));
+        }
+    }
 }
