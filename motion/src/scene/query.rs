@@ -725,7 +725,7 @@ mod tests {
                 rng.random_range(-1.5..1.5),
                 rng.random_range(-0.5..1.8),
             );
-            if (x * x + y * y as f64).sqrt() < 0.9 {
+            if f64::hypot(x, y) < 0.9 {
                 continue;
             }
             let g = if i % 2 == 0 {
