@@ -64,5 +64,52 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// Collision checks per second of random configurations as a scene fills with obstacles: the
+/// Panda table scene plus 10, 100 and 1000 small boxes scattered over an 8 m x 8 m x 3 m hall
+/// (the broad phase: a linear scan of AABBs up to 32 obstacles, the BVH beyond).
+fn many_obstacles(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/panda_table.toml");
+    let scenario = Scenario::load(&path).expect("the scenario loads");
+    let robot = scenario.robots[0].id.clone();
+    let mut g = c.benchmark_group("motion/many_obstacles");
+    g.sample_size(30);
+    for n in [10usize, 100, 1000] {
+        let mut scene = scenario.build_scene().expect("the scene builds");
+        let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+        for i in 0..n {
+            let pose = nalgebra::Isometry3::translation(
+                rng.random_range(-4.0..4.0),
+                rng.random_range(-4.0..4.0),
+                rng.random_range(0.0..3.0),
+            );
+            let size = motion::scene::Geometry::cuboid(0.1, 0.1, 0.1);
+            scene
+                .add_obstacle(&format!("clutter{i}"), size, pose)
+                .expect("a new obstacle");
+        }
+        let bounds = scene.joint_bounds(&robot).expect("the robot");
+        let states: Vec<Vec<f64>> = (0..1000)
+            .map(|_| {
+                bounds
+                    .lower()
+                    .iter()
+                    .zip(bounds.upper())
+                    .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                    .collect()
+            })
+            .collect();
+        g.throughput(Throughput::Elements(states.len() as u64));
+        g.bench_function(format!("is_valid/{n}"), |b| {
+            b.iter(|| {
+                states
+                    .iter()
+                    .filter(|s| scene.is_valid(&robot, s).expect("valid input"))
+                    .count()
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, many_obstacles);
 criterion_main!(benches);
