@@ -679,7 +679,11 @@ impl CentralisedPlan {
 /// of one real-vector space per arm (see the module docs): the
 /// baseline the prioritised planner is compared with. Validity is
 /// [`Scene::is_valid_together`]; edges are checked whole in one call into Rust
-/// ([`Scene::check_motion_together`] at [`Scene::edge_resolution`]).
+/// ([`Scene::check_motion_together`] at [`Scene::edge_resolution`]). With an
+/// [`Scene::edge_tolerance`] every edge of the returned path is proven free
+/// ([`Scene::check_motion_together_certified`]); a path that is not is planned again with the
+/// next seed (up to four attempts within the time limit), else the outcome is
+/// [`PlanOutcome::Timeout`].
 pub fn plan_centralised(
     scene: &Arc<Scene>,
     robots: &[&str],
@@ -705,13 +709,52 @@ pub fn plan_centralised(
         goal.extend_from_slice(g);
         dofs.push(q.len());
     }
-    let mut planner = centralised_planner(scene, robots, config)?;
-    planner.set_start(&start)?;
-    planner.set_goal(Goal::State(goal))?;
+    // With an edge tolerance the composite path must be proven free, as single-arm and
+    // prioritised paths are: one that is not is planned again with the next seed, up to four
+    // times within the time limit.
+    let began = std::time::Instant::now();
+    let attempts: u64 = if scene.edge_tolerance().is_some() {
+        4
+    } else {
+        1
+    };
+    let mut solution = None;
+    for attempt in 0..attempts {
+        let mut cfg = config.clone();
+        cfg.seed = config
+            .seed
+            .wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let left = config.time_limit - began.elapsed().as_secs_f64();
+        if attempt > 0 && left <= 0.0 {
+            break;
+        }
+        cfg.time_limit = left.max(1e-3);
+        let mut planner = centralised_planner(scene, robots, &cfg)?;
+        planner.set_start(&start)?;
+        planner.set_goal(Goal::State(goal.clone()))?;
+        let mut s = planner.solve()?;
+        let certified = match (scene.edge_tolerance(), s.outcome.exact_path()) {
+            (Some(tol), Some(path)) => path
+                .states()
+                .zip(path.states().skip(1))
+                .all(|(a, b)| scene.group_certified_flat(&idx, a, b, tol) == MotionCheck::Valid),
+            _ => true,
+        };
+        if certified {
+            solution = Some(s);
+            break;
+        }
+        tracing::debug!(
+            attempt,
+            "composite path failed certification; planning again"
+        );
+        s.outcome = PlanOutcome::Timeout;
+        solution = Some(s);
+    }
     Ok(CentralisedPlan {
         robots: robots.iter().map(|s| (*s).to_owned()).collect(),
         dofs,
-        solution: planner.solve()?,
+        solution: solution.expect("at least one attempt"),
     })
 }
 

@@ -220,7 +220,7 @@ impl Scene {
 type Refinement = (f64, f64, u32, Vec<(Key, Key)>);
 
 /// How often a rejected stretch of a certified edge is halved before the edge is rejected.
-const REFINE_LEVELS: u32 = 10;
+pub(crate) const REFINE_LEVELS: u32 = 10;
 
 /// A certified edge check's tolerance must be a positive length.
 pub(crate) fn check_tolerance(tolerance: f64) -> Result<(), SceneError> {

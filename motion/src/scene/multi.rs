@@ -16,6 +16,7 @@ use parry3d_f64::shape::Shape;
 
 use super::error::{SceneError, check_joint_vector};
 use super::placed::Placed;
+use super::query::Inflation;
 use super::query::pair_collides;
 use super::robot::Posed;
 use super::{Key, Scene, check_resolution};
@@ -27,7 +28,10 @@ struct Posee<'a> {
     key: Key,
     shape: &'a dyn Shape,
     placed: Placed,
+    /// The world AABB, grown by `eps`.
     aabb: Aabb,
+    /// How far the body may sweep around this pose (a certified edge check; else 0).
+    eps: f64,
 }
 
 impl Posee<'_> {
@@ -37,7 +41,7 @@ impl Posee<'_> {
             && pair_collides(
                 (self.shape, &self.placed, &self.aabb),
                 (other.shape, &other.placed, &other.aabb),
-                margin,
+                margin + self.eps + other.eps,
             )
     }
 }
@@ -102,6 +106,109 @@ impl Scene {
         Ok(check_edge(a, b, resolution_rad, |q| {
             self.group_valid_flat(&idx, q)
         }))
+    }
+
+    /// Proves the straight edge `a -> b` in the composite space of `robots` collision-free,
+    /// all of them moving at once, or rejects it: [`Scene::check_motion_certified`] for a
+    /// group. Each stretch's middle is checked with every robot of the group grown by what its
+    /// shapes sweep over the stretch (pairs of two moving robots by the sum of both sweeps), a
+    /// stretch that fails halved up to 10 times.
+    pub fn check_motion_together_certified(
+        &self,
+        robots: &[&str],
+        a: &[f64],
+        b: &[f64],
+        tolerance: f64,
+    ) -> Result<MotionCheck, SceneError> {
+        let idx = self.group_indices(robots)?;
+        let dim: usize = idx.iter().map(|&r| self.robots[r].dof()).sum();
+        check_joint_vector(&robots.join("+"), "a", a, dim)?;
+        check_joint_vector(&robots.join("+"), "b", b, dim)?;
+        super::edge::check_tolerance(tolerance)?;
+        Ok(self.group_certified_flat(&idx, a, b, tolerance))
+    }
+
+    /// [`Scene::check_motion_together_certified`] by robot index (inputs checked).
+    pub(crate) fn group_certified_flat(
+        &self,
+        idx: &[usize],
+        a: &[f64],
+        b: &[f64],
+        tolerance: f64,
+    ) -> MotionCheck {
+        // Per robot: its slice of the composite vectors, joint changes and whole-edge sweeps.
+        let mut parts = Vec::with_capacity(idx.len());
+        let mut at = 0;
+        for &r in idx {
+            let robot = &self.robots[r];
+            let n = robot.dof();
+            let (ra, rb) = (&a[at..at + n], &b[at..at + n]);
+            if !robot.within_limits(ra) || !robot.within_limits(rb) {
+                return MotionCheck::Invalid { last_valid: 0.0 };
+            }
+            let delta: Vec<f64> = ra.iter().zip(rb).map(|(x, y)| (y - x).abs()).collect();
+            let whole: Vec<f64> = robot
+                .shape_reach
+                .iter()
+                .map(|reach| reach.iter().zip(&delta).map(|(r, d)| r * d).sum())
+                .collect();
+            parts.push((r, at, delta, whole));
+            at += n;
+        }
+        let worst = parts
+            .iter()
+            .flat_map(|p| p.3.iter().copied())
+            .fold(0.0_f64, f64::max);
+        let steps = ((worst / (2.0 * tolerance)).ceil() as usize).clamp(1, 1 << 24);
+        let mut inflations: Vec<Inflation> = parts
+            .iter()
+            .map(|(r, _, delta, whole)| Inflation {
+                shapes: vec![0.0; whole.len()],
+                links: vec![0.0; self.robots[*r].links.len()],
+                w: vec![0.0; delta.len()],
+            })
+            .collect();
+        let mut q = vec![0.0; a.len()];
+        let mut free = |t0: f64, t1: f64| {
+            let half = 0.5 * (t1 - t0);
+            for ((r, _, delta, whole), f) in parts.iter().zip(&mut inflations) {
+                for (e, w) in f.shapes.iter_mut().zip(whole) {
+                    *e = w * half;
+                }
+                f.links.fill(0.0);
+                for (s, e) in self.robots[*r].shapes.iter().zip(&f.shapes) {
+                    f.links[s.link] = f.links[s.link].max(*e);
+                }
+                for (w, d) in f.w.iter_mut().zip(delta) {
+                    *w = d * half;
+                }
+            }
+            let t = 0.5 * (t0 + t1);
+            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
+                *v = x + t * (y - x);
+            }
+            let moving: Vec<(usize, &[f64])> = parts
+                .iter()
+                .map(|(r, at, delta, _)| (*r, &q[*at..*at + delta.len()]))
+                .collect();
+            self.group_valid_inflated(&moving, &[], Some(&inflations))
+        };
+        let mut stack: Vec<(f64, f64, u32)> = (0..steps)
+            .rev()
+            .map(|i| (i as f64 / steps as f64, (i + 1) as f64 / steps as f64, 0))
+            .collect();
+        while let Some((t0, t1, level)) = stack.pop() {
+            if free(t0, t1) {
+                continue;
+            }
+            if level == super::edge::REFINE_LEVELS {
+                return MotionCheck::Invalid { last_valid: t0 };
+            }
+            let mid = 0.5 * (t0 + t1);
+            stack.push((mid, t1, level + 1));
+            stack.push((t0, mid, level + 1));
+        }
+        MotionCheck::Valid
     }
 
     /// The composite joint bounds of `robots`: their [`Scene::joint_bounds`] concatenated.
@@ -188,30 +295,48 @@ impl Scene {
         self.group_valid(&moving, &[])
     }
 
-    /// Robot `r`'s bodies (link shapes, then held objects) posed at `q`; `posed` keeps the
-    /// link frames and boxes.
-    fn posed_bodies(&self, r: usize, q: &[f64], posed: &mut Posed) -> Vec<Posee<'_>> {
+    /// Robot `r`'s bodies (link shapes, then held objects) posed at `q`, grown by their sweep
+    /// bounds under `inflation`; `posed` keeps the link frames and boxes.
+    fn posed_bodies(
+        &self,
+        r: usize,
+        q: &[f64],
+        posed: &mut Posed,
+        inflation: Option<&Inflation>,
+    ) -> Vec<Posee<'_>> {
         let rb = &self.robots[r];
         rb.pose(q, posed);
         let mut v: Vec<Posee<'_>> = rb
             .shapes
             .iter()
             .zip(&posed.shapes)
-            .map(|(s, (placed, aabb))| Posee {
-                key: Key::Link(r as u32, s.link as u32),
-                shape: s.shape.as_ref(),
-                placed: *placed,
-                aabb: *aabb,
+            .enumerate()
+            .map(|(i, (s, (placed, aabb)))| {
+                let eps = inflation.map_or(0.0, |f| f.shapes[i]);
+                Posee {
+                    key: Key::Link(r as u32, s.link as u32),
+                    shape: s.shape.as_ref(),
+                    placed: *placed,
+                    aabb: aabb.loosened(eps),
+                    eps,
+                }
             })
             .collect();
         for (o, obj) in self.objects.iter().enumerate() {
             if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
                 let iso = rb.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
+                let eps = inflation.map_or(0.0, |f| {
+                    let local = rb.links[a.link].offset * a.grasp * obj.inner;
+                    let sphere = obj.shape.compute_local_bounding_sphere();
+                    let extent = (local * sphere.center).coords.norm() + sphere.radius;
+                    rb.sweep(rb.links[a.link].frame, extent, &f.w)
+                });
                 v.push(Posee {
                     key: Key::Object(o as u32),
                     shape: obj.shape.as_ref(),
                     placed: Placed::new(obj.shape.as_ref(), &iso),
-                    aabb: obj.shape.compute_aabb(&iso),
+                    aabb: obj.shape.compute_aabb(&iso).loosened(eps),
+                    eps,
                 });
             }
         }
@@ -232,7 +357,7 @@ impl Scene {
     ) -> bool {
         let margin = self.margin;
         let mut posed = Posed::default();
-        let other = self.posed_bodies(k, qk, &mut posed);
+        let other = self.posed_bodies(k, qk, &mut posed, None);
         let mut bound = Aabb::new_invalid();
         for b in &other {
             bound.merge(&b.aabb);
@@ -240,7 +365,7 @@ impl Scene {
         let bound = bound.loosened(margin);
         let mut mine = Posed::default();
         let mut clear = |q: &[f64]| {
-            let v = self.posed_bodies(r, q, &mut mine);
+            let v = self.posed_bodies(r, q, &mut mine, None);
             v.iter().all(|a| {
                 !a.aabb.intersects(&bound) || !other.iter().any(|b| a.hits(self, b, margin))
             })
@@ -256,6 +381,17 @@ impl Scene {
     /// caller), the robots in `ignored` left out, every other robot at its current
     /// configuration.
     pub(crate) fn group_valid(&self, moving: &[(usize, &[f64])], ignored: &[usize]) -> bool {
+        self.group_valid_inflated(moving, ignored, None)
+    }
+
+    /// [`Scene::group_valid`] with each moving robot's bodies grown by their sweep bounds
+    /// (`inflations[i]` for `moving[i]`): one stretch of a certified composite edge.
+    pub(crate) fn group_valid_inflated(
+        &self,
+        moving: &[(usize, &[f64])],
+        ignored: &[usize],
+        inflations: Option<&[Inflation]>,
+    ) -> bool {
         if moving
             .iter()
             .any(|&(r, q)| !self.robots[r].within_limits(q))
@@ -266,13 +402,18 @@ impl Scene {
         let mut bodies: Vec<Vec<Posee<'_>>> = Vec::with_capacity(moving.len());
         let mut boxes: Vec<Aabb> = Vec::with_capacity(moving.len());
         let mut posed = Posed::default();
-        for &(r, q) in moving {
+        for (m, &(r, q)) in moving.iter().enumerate() {
             let rb = &self.robots[r];
-            let v = self.posed_bodies(r, q, &mut posed);
+            let inflation = inflations.map(|f| &f[m]);
+            let v = self.posed_bodies(r, q, &mut posed, inflation);
+            let link_eps = |l: u32| inflation.map_or(0.0, |f| f.links[l as usize]);
             // Self-collision: the precomputed pairs (already filtered by the matrix), link
             // boxes first; then held objects against the robot and each other.
             for pair in &rb.self_pairs {
-                if !posed.links[pair.a as usize].intersects(&posed.links[pair.b as usize]) {
+                if !posed.links[pair.a as usize]
+                    .loosened(link_eps(pair.a) + link_eps(pair.b))
+                    .intersects(&posed.links[pair.b as usize])
+                {
                     continue;
                 }
                 for &(i, j) in &pair.shapes {
@@ -280,7 +421,7 @@ impl Scene {
                     if pair_collides(
                         (a.shape, &a.placed, &a.aabb),
                         (b.shape, &b.placed, &b.aabb),
-                        0.0,
+                        a.eps + b.eps,
                     ) {
                         return false;
                     }
@@ -316,6 +457,7 @@ impl Scene {
                 shape: obj.shape.as_ref(),
                 placed: obj.world.0,
                 aabb: obj.world.1,
+                eps: 0.0,
             })
             .collect();
         around.push((Aabb::new_invalid(), objects));
@@ -334,6 +476,7 @@ impl Scene {
                         shape: s.shape.as_ref(),
                         placed: *placed,
                         aabb: *aabb,
+                        eps: 0.0,
                     })
                     .collect(),
             ));
@@ -363,6 +506,7 @@ impl Scene {
                         shape: ob.shape.as_ref(),
                         placed: ob.placed,
                         aabb: ob.aabb,
+                        eps: 0.0,
                     };
                     if a.hits(self, &b, margin) {
                         return false;
@@ -570,6 +714,72 @@ mod tests {
                 .iter()
                 .all(|(_, o)| matches!(o, crate::scene::Body::Link { robot, .. } if robot == "b")),
             "{pairs:?}"
+        );
+    }
+
+    #[test]
+    fn a_certified_composite_edge_is_free_at_every_state_along_it() {
+        use rand::{Rng, SeedableRng};
+        let s = two_pandas();
+        let idx = s.group_indices(&["a", "b"]).unwrap();
+        let (lo, hi) = (
+            s.joint_bounds_together(&["a", "b"])
+                .unwrap()
+                .lower()
+                .to_vec(),
+            s.joint_bounds_together(&["a", "b"])
+                .unwrap()
+                .upper()
+                .to_vec(),
+        );
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let (mut accepted, mut rejected) = (0, 0);
+        while accepted + rejected < 60 {
+            let a: Vec<f64> = lo
+                .iter()
+                .zip(&hi)
+                .map(|(l, h)| rng.random_range(*l..=*h))
+                .collect();
+            if !s.group_valid_flat(&idx, &a) {
+                continue;
+            }
+            let b: Vec<f64> = a
+                .iter()
+                .zip(lo.iter().zip(&hi))
+                .map(|(x, (l, h))| x + 0.9 * (rng.random_range(*l..=*h) - x))
+                .collect();
+            match s
+                .check_motion_together_certified(&["a", "b"], &a, &b, 0.02)
+                .unwrap()
+            {
+                MotionCheck::Valid => {
+                    accepted += 1;
+                    // Sound: every state along the edge is free (checked at 0.002 rad).
+                    assert_eq!(
+                        s.check_motion_together(&["a", "b"], &a, &b, 0.002).unwrap(),
+                        MotionCheck::Valid
+                    );
+                }
+                MotionCheck::Invalid { .. } => rejected += 1,
+            }
+        }
+        assert!(
+            accepted > 10 && rejected > 10,
+            "{accepted} accepted, {rejected} rejected"
+        );
+        // The two arms stretched to the table centre at once collide on the way.
+        let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let reach = [0.0, 1.0, 0.0, -0.8, 0.0, 1.8, 0.785];
+        let a: Vec<f64> = ready.iter().chain(&ready).copied().collect();
+        let b: Vec<f64> = reach.iter().chain(&reach).copied().collect();
+        assert!(matches!(
+            s.check_motion_together_certified(&["a", "b"], &a, &b, 0.02)
+                .unwrap(),
+            MotionCheck::Invalid { .. }
+        ));
+        assert!(
+            s.check_motion_together_certified(&["a", "b"], &a, &b, -1.0)
+                .is_err()
         );
     }
 
