@@ -14,6 +14,20 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use relay::scenario::{QueryGoal, Scenario};
 
+/// 1000 uniform joint vectors within `bounds`.
+fn random_states(bounds: &motion::JointBounds, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+    (0..1000)
+        .map(|_| {
+            bounds
+                .lower()
+                .iter()
+                .zip(bounds.upper())
+                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                .collect()
+        })
+        .collect()
+}
+
 fn bench(c: &mut Criterion) {
     for name in ["panda_cage", "panda_shelves"] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{name}.toml"));
@@ -40,17 +54,7 @@ fn bench(c: &mut Criterion) {
             });
         }
         let bounds = plain.joint_bounds(&q.robot).expect("the robot");
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let states: Vec<Vec<f64>> = (0..1000)
-            .map(|_| {
-                bounds
-                    .lower()
-                    .iter()
-                    .zip(bounds.upper())
-                    .map(|(lo, hi)| rng.random_range(*lo..=*hi))
-                    .collect()
-            })
-            .collect();
+        let states = random_states(&bounds, &mut ChaCha8Rng::seed_from_u64(1));
         g.throughput(Throughput::Elements(states.len() as u64));
         g.bench_function("is_valid", |b| {
             b.iter(|| {
@@ -88,16 +92,7 @@ fn many_obstacles(c: &mut Criterion) {
                 .expect("a new obstacle");
         }
         let bounds = scene.joint_bounds(&robot).expect("the robot");
-        let states: Vec<Vec<f64>> = (0..1000)
-            .map(|_| {
-                bounds
-                    .lower()
-                    .iter()
-                    .zip(bounds.upper())
-                    .map(|(lo, hi)| rng.random_range(*lo..=*hi))
-                    .collect()
-            })
-            .collect();
+        let states = random_states(&bounds, &mut rng);
         g.throughput(Throughput::Elements(states.len() as u64));
         g.bench_function(format!("is_valid/{n}"), |b| {
             b.iter(|| {

@@ -713,22 +713,16 @@ pub fn plan_centralised(
     // prioritised paths are: one that is not is planned again with the next seed, up to four
     // times within the time limit.
     let began = std::time::Instant::now();
-    let attempts: u64 = if scene.edge_tolerance().is_some() {
-        4
+    let attempts = if scene.edge_tolerance().is_some() {
+        crate::scene::CERTIFY_ATTEMPTS
     } else {
         1
     };
     let mut solution = None;
     for attempt in 0..attempts {
-        let mut cfg = config.clone();
-        cfg.seed = config
-            .seed
-            .wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let left = config.time_limit - began.elapsed().as_secs_f64();
-        if attempt > 0 && left <= 0.0 {
+        let Some(cfg) = crate::scene::attempt_config(config, attempt, began) else {
             break;
-        }
-        cfg.time_limit = left.max(1e-3);
+        };
         let mut planner = centralised_planner(scene, robots, &cfg)?;
         planner.set_start(&start)?;
         planner.set_goal(Goal::State(goal.clone()))?;

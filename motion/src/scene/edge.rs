@@ -281,17 +281,7 @@ mod tests {
 
     #[test]
     fn refining_only_the_failing_pairs_decides_edges_as_refining_all_of_them() {
-        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
-        let mut scene = Scene::new();
-        scene
-            .add_robot(
-                "p",
-                urdf,
-                "panda_link0",
-                "panda_hand_tcp",
-                Isometry3::identity(),
-            )
-            .unwrap();
+        let mut scene = crate::scene::lone_panda();
         // A cage of spheres and a shelf board, as in the benchmark scenes.
         for (i, (x, y, z)) in [(0.55, 0.0, 0.25), (0.0, 0.55, 0.8), (-0.35, -0.35, 0.25)]
             .into_iter()

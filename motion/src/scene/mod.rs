@@ -44,8 +44,8 @@ use parry3d_f64::shape::SharedShape;
 
 pub use error::SceneError;
 pub use geometry::Geometry;
-pub(crate) use plan::plan_goal;
 pub use plan::plan_joint_motion;
+pub(crate) use plan::{CERTIFY_ATTEMPTS, attempt_config, plan_goal};
 pub use pose::{
     CollidingGoal, PoseGoalOptions, PoseGoals, PoseOutcome, PosePlan, plan_pose_motion, pose_goals,
 };
@@ -653,6 +653,24 @@ pub(crate) fn check_resolution(resolution: f64) -> Result<(), SceneError> {
             "the edge resolution must be positive and finite, not {resolution}"
         )))
     }
+}
+
+/// A scene with one Panda (`"p"`, base at the origin, tip `panda_hand_tcp`) and nothing else,
+/// for unit tests.
+#[cfg(test)]
+pub(crate) fn lone_panda() -> Scene {
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+    let mut scene = Scene::new();
+    scene
+        .add_robot(
+            "p",
+            urdf,
+            "panda_link0",
+            "panda_hand_tcp",
+            Isometry3::identity(),
+        )
+        .expect("the shipped Panda loads");
+    scene
 }
 
 #[cfg(test)]

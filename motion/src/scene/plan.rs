@@ -32,7 +32,27 @@ pub fn plan_joint_motion(
 }
 
 /// Attempts a path gets when the scene certifies paths ([`Scene::edge_tolerance`]).
-const CERTIFY_ATTEMPTS: u64 = 4;
+pub(crate) const CERTIFY_ATTEMPTS: u64 = 4;
+
+/// The configuration of attempt `attempt` (0 first) of a query that began at `began`: the
+/// next seed, and what is left of the time limit; `None` when a later attempt has no time
+/// left.
+pub(crate) fn attempt_config(
+    config: &PlannerConfig,
+    attempt: u64,
+    began: Instant,
+) -> Option<PlannerConfig> {
+    let mut cfg = config.clone();
+    cfg.seed = config
+        .seed
+        .wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let left = config.time_limit - began.elapsed().as_secs_f64();
+    if attempt > 0 && left <= 0.0 {
+        return None;
+    }
+    cfg.time_limit = left.max(1e-3);
+    Some(cfg)
+}
 
 /// Plans robot `r` (index) from `start` to `goal` in the scene: the scene's state validity
 /// test and discrete whole-edge check for the planner. When the scene has an
@@ -63,15 +83,9 @@ pub(crate) fn plan_goal(
     let mut goal = Some(goal);
     let mut last = None;
     for attempt in 0..attempts {
-        let mut cfg = config.clone();
-        cfg.seed = config
-            .seed
-            .wrapping_add(attempt.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let left = config.time_limit - began.elapsed().as_secs_f64();
-        if attempt > 0 && left <= 0.0 {
+        let Some(cfg) = attempt_config(config, attempt, began) else {
             break;
-        }
-        cfg.time_limit = left.max(1e-3);
+        };
         let mut planner = scene_planner(scene, r, &bounds, &cfg)?;
         planner.set_start(start)?;
         // The goal is needed again only when a path fails certification.

@@ -707,17 +707,7 @@ mod tests {
 
     #[test]
     fn the_bvh_search_finds_the_nearest_of_hundreds_of_obstacles() {
-        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
-        let mut scene = Scene::new();
-        scene
-            .add_robot(
-                "p",
-                urdf,
-                "panda_link0",
-                "panda_hand_tcp",
-                Isometry3::identity(),
-            )
-            .unwrap();
+        let mut scene = crate::scene::lone_panda();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         for i in 0..300 {
             let (x, y, z) = (
