@@ -251,6 +251,26 @@ fn bench_motion_prints_one_json_line_per_planner() {
     );
 }
 
+/// `relay bench motion --arms 2 --json` succeeded with one line per mode, prioritised first,
+/// each naming the scene, 2 arms and `queries` queries, with a success rate in [0, 1] and a
+/// positive median.
+fn assert_mode_lines(o: &std::process::Output, scene: &str, queries: u64) {
+    assert!(o.status.success(), "{}", stderr(o));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let modes: Vec<&str> = lines.iter().map(|l| l["mode"].as_str().unwrap()).collect();
+    assert_eq!(modes, ["prioritised", "centralised"]);
+    for l in &lines {
+        assert_eq!(l["scene"], scene);
+        assert_eq!(l["arms"], 2);
+        assert_eq!(l["queries"], queries);
+        assert!((0.0..=1.0).contains(&l["success_rate"].as_f64().unwrap()));
+        assert!(l["median_ms"].as_f64().unwrap() > 0.0);
+    }
+}
+
 #[test]
 fn bench_motion_arms_prints_one_json_line_per_mode() {
     let o = relay(&[
@@ -265,20 +285,7 @@ fn bench_motion_arms_prints_one_json_line_per_mode() {
         "1",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    let modes: Vec<&str> = lines.iter().map(|l| l["mode"].as_str().unwrap()).collect();
-    assert_eq!(modes, ["prioritised", "centralised"]);
-    for l in &lines {
-        assert_eq!(l["scene"], "panda_cell4");
-        assert_eq!(l["arms"], 2);
-        assert_eq!(l["queries"], 2);
-        assert!((0.0..=1.0).contains(&l["success_rate"].as_f64().unwrap()));
-        assert!(l["median_ms"].as_f64().unwrap() > 0.0);
-    }
+    assert_mode_lines(&o, "panda_cell4", 2);
     let o = relay(&[
         "bench",
         "motion",
@@ -405,19 +412,7 @@ fn bench_motion_arms_runs_the_scenarios_queries() {
         "5",
         "--json",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    let modes: Vec<&str> = lines.iter().map(|l| l["mode"].as_str().unwrap()).collect();
-    assert_eq!(modes, ["prioritised", "centralised"]);
-    for l in &lines {
-        assert_eq!(l["scene"], "panda_shelves_cell");
-        assert_eq!(l["arms"], 2);
-        assert_eq!(l["queries"], 1);
-        assert!((0.0..=1.0).contains(&l["success_rate"].as_f64().unwrap()));
-    }
+    assert_mode_lines(&o, "panda_shelves_cell", 1);
     // A scenario without a query for every arm, and an unknown mode: errors, exit 2.
     let o = relay(&[
         "bench",
