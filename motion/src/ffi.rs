@@ -356,13 +356,18 @@ impl Problem {
                 l,
             )
         })?;
+        Self::adopt(raw, lower.len())
+    }
+
+    /// Owns the problem the shim created at `raw` (a null pointer is an error).
+    fn adopt(raw: *mut sys::ompl_shim_problem, dim: usize) -> ShimResult<Self> {
         let handle = NonNull::new(raw).ok_or_else(|| ShimFailure {
             status: ShimStatus::Exception,
             message: "the shim returned a null problem".into(),
         })?;
         Ok(Problem {
             handle,
-            dim: lower.len(),
+            dim,
             validity: None,
             motion: None,
             goal: None,
@@ -404,17 +409,7 @@ impl Problem {
                 l,
             )
         })?;
-        let handle = NonNull::new(raw).ok_or_else(|| ShimFailure {
-            status: ShimStatus::Exception,
-            message: "the shim returned a null problem".into(),
-        })?;
-        Ok(Problem {
-            handle,
-            dim,
-            validity: None,
-            motion: None,
-            goal: None,
-        })
+        Self::adopt(raw, dim)
     }
 
     /// The space's own distance between two states (OMPL's `StateSpace::distance`).

@@ -39,6 +39,15 @@ fn first_bad(
 }
 
 impl Scene {
+    /// The index of robot `robot`, once the edge `a -> b` has its joint count and is finite.
+    fn edge_robot(&self, robot: &str, a: &[f64], b: &[f64]) -> Result<usize, SceneError> {
+        let r = self.robot_index(robot)?;
+        let dof = self.robots[r].dof();
+        check_joint_vector(robot, "a", a, dof)?;
+        check_joint_vector(robot, "b", b, dof)?;
+        Ok(r)
+    }
+
     /// Checks the straight joint-space edge `a -> b` of robot `robot`: the edge is cut into
     /// `n` equal steps so that no joint moves more than `resolution_rad` per step, and every
     /// state after `a` is checked with [`Scene::is_valid`] (`a` itself is taken as valid, as
@@ -55,10 +64,7 @@ impl Scene {
         b: &[f64],
         resolution_rad: f64,
     ) -> Result<MotionCheck, SceneError> {
-        let r = self.robot_index(robot)?;
-        let dof = self.robots[r].dof();
-        check_joint_vector(robot, "a", a, dof)?;
-        check_joint_vector(robot, "b", b, dof)?;
+        let r = self.edge_robot(robot, a, b)?;
         check_resolution(resolution_rad)?;
         Ok(self.check_motion_index(r, a, b, resolution_rad, LastValid::Wanted))
     }
@@ -122,10 +128,7 @@ impl Scene {
         b: &[f64],
         tolerance: f64,
     ) -> Result<MotionCheck, SceneError> {
-        let r = self.robot_index(robot)?;
-        let dof = self.robots[r].dof();
-        check_joint_vector(robot, "a", a, dof)?;
-        check_joint_vector(robot, "b", b, dof)?;
+        let r = self.edge_robot(robot, a, b)?;
         check_tolerance(tolerance)?;
         Ok(self.check_motion_certified_index(r, a, b, tolerance))
     }

@@ -86,6 +86,16 @@ impl Scene {
         Ok(self.group_valid(&[(r, q)], &ignored))
     }
 
+    /// The indices of `robots`, once the composite edge `a -> b` has their joint count and is
+    /// finite.
+    fn edge_group(&self, robots: &[&str], a: &[f64], b: &[f64]) -> Result<Vec<usize>, SceneError> {
+        let idx = self.group_indices(robots)?;
+        let dim: usize = idx.iter().map(|&r| self.robots[r].dof()).sum();
+        check_joint_vector(&robots.join("+"), "a", a, dim)?;
+        check_joint_vector(&robots.join("+"), "b", b, dim)?;
+        Ok(idx)
+    }
+
     /// Checks the straight edge `a -> b` in the composite space of `robots` (their joint
     /// vectors concatenated in this order), all of them moving at once: cut into steps so that
     /// no joint moves more than `resolution_rad` per step, each state checked with
@@ -98,10 +108,7 @@ impl Scene {
         b: &[f64],
         resolution_rad: f64,
     ) -> Result<MotionCheck, SceneError> {
-        let idx = self.group_indices(robots)?;
-        let dim: usize = idx.iter().map(|&r| self.robots[r].dof()).sum();
-        check_joint_vector(&robots.join("+"), "a", a, dim)?;
-        check_joint_vector(&robots.join("+"), "b", b, dim)?;
+        let idx = self.edge_group(robots, a, b)?;
         check_resolution(resolution_rad)?;
         Ok(check_edge(a, b, resolution_rad, |q| {
             self.group_valid_flat(&idx, q)
@@ -120,10 +127,7 @@ impl Scene {
         b: &[f64],
         tolerance: f64,
     ) -> Result<MotionCheck, SceneError> {
-        let idx = self.group_indices(robots)?;
-        let dim: usize = idx.iter().map(|&r| self.robots[r].dof()).sum();
-        check_joint_vector(&robots.join("+"), "a", a, dim)?;
-        check_joint_vector(&robots.join("+"), "b", b, dim)?;
+        let idx = self.edge_group(robots, a, b)?;
         super::edge::check_tolerance(tolerance)?;
         Ok(self.group_certified_flat(&idx, a, b, tolerance))
     }
