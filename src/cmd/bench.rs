@@ -1,7 +1,8 @@
 //! `relay bench motion SCENARIO`: single-arm planning time and success per planner over the
 //! scenario's queries (or seeded random valid queries when it lists none), and the collision
 //! checks per second of its scene. Every returned path is re-checked at a quarter of the
-//! scene's edge resolution; a path that fails the re-check counts as a failure.
+//! scene's edge resolution, or at [`FINE_RECHECK`] if that is finer; a path that fails the
+//! re-check counts as a failure.
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,6 +14,9 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use motion::multi::{Mode, MultiQuery, QuerySpace, compare_modes_in, compare_modes_on};
 use motion::scene::collision_checks_on_this_thread;
+
+/// The coarsest resolution (radians) at which benchmarked paths are re-checked.
+const FINE_RECHECK: f64 = 0.01;
 use motion::scene::{Scene, plan_joint_motion};
 use motion::{MotionCheck, PlannerConfig};
 use rand::{Rng, SeedableRng};
@@ -317,7 +321,7 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
     } else {
         args.planners.clone()
     };
-    let fine = scene.edge_resolution() / 4.0;
+    let fine = (scene.edge_resolution() / 4.0).min(FINE_RECHECK);
     let checks_per_s = checks_per_second(&scene, &queries[0].robot, args.checks, args.seed)?;
     let mut out = std::io::stdout().lock();
     for name in &planners {

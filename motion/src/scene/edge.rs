@@ -1,7 +1,8 @@
 //! Continuous validity along a joint-space edge: discrete (states at a resolution in radians)
 //! or certified (every configuration of the edge proven free, within a tolerance in metres).
 use super::error::{SceneError, check_joint_vector};
-use super::query::{Inflation, Pass};
+use super::query::{Inflation, Pass, count_pass, with_posed};
+use super::robot::{Posed, Robot, Twist};
 use super::{Key, Scene, check_resolution};
 use crate::{LastValid, MotionCheck};
 
@@ -108,19 +109,25 @@ impl Scene {
     }
 
     /// Proves the straight joint-space edge `a -> b` of robot `robot` collision-free, or
-    /// rejects it: every configuration on the edge, not only samples. The edge is cut into
-    /// `n` stretches; over one stretch each joint moves at most `w_j` either side of the
-    /// stretch's middle, so every point of a shape moves at most `eps = sum_j w_j R_j`, where
-    /// `R_j` bounds the point's distance from joint `j`'s axis (from the chain's segment
-    /// lengths and shape extents; 1 per metre for prismatic joints). The middle state is checked with every
-    /// shape of the robot, and what it holds, grown by its `eps` (the safety margin on top
-    /// for pairs with the rest of the scene): if that is free, so is the whole stretch. `n`
-    /// is the smallest count that keeps every `eps` within `tolerance` metres — the price of
-    /// the proof: a stretch closer than `eps` to an obstacle cannot be proven free, so it is
-    /// halved (halving `eps`) up to 10 times before the edge is rejected — an edge that
-    /// passes within about `tolerance / 1024` of an obstacle is rejected though it might just
-    /// clear it. Joint limits are checked at both ends (the edge is straight, limits are
-    /// boxes). On rejection `last_valid` is the start of the first stretch that failed.
+    /// rejects it: every configuration on the edge, not only samples. The edge is covered by
+    /// stretches, each checked once at its middle with every shape of the robot (and what it
+    /// holds) grown by how far its points can move over the stretch (the safety margin on
+    /// top for pairs with the rest of the scene): if that is free, so is the whole stretch.
+    ///
+    /// A shape's sweep over `[c - h, c + h]` (edge parameter) is bounded two ways, and the
+    /// smaller is used: `h sum_j R_j |b_j - a_j|` with `R_j` a bound on the shape's distance
+    /// from joint `j`'s axis (from the chain's segment lengths and the shape's extent; 1 per
+    /// metre for prismatic joints), whatever the configuration; and `h V + h^2 M / 2`, with
+    /// `V` the largest speed of its points at the middle `c` (the chain's velocity
+    /// propagation at that configuration, usually a few times smaller) and `M` a bound on
+    /// how fast that speed can change ([`Robot::speed_change`]). Each stretch is as long as
+    /// keeps every shape's sweep within `tolerance` metres, so stretches lengthen where the
+    /// arm moves slowly — the price of the proof: a stretch closer than its sweep to an
+    /// obstacle cannot be proven free, so it is halved, re-testing only the pairs that
+    /// failed, up to 10 times before the edge is rejected — an edge that passes within about
+    /// `tolerance / 1024` of an obstacle is rejected though it might just clear it. Joint
+    /// limits are checked at both ends (the edge is straight, limits are boxes). On
+    /// rejection `last_valid` is where the proven part of the edge ends.
     pub fn check_motion_certified(
         &self,
         robot: &str,
@@ -144,82 +151,235 @@ impl Scene {
         if !robot.within_limits(a) || !robot.within_limits(b) {
             return MotionCheck::Invalid { last_valid: 0.0 };
         }
-        let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
-        // The whole edge's sweep per shape; a stretch of 1/n sweeps 1/(2n) of it either side.
-        let whole: Vec<f64> = robot
-            .shape_reach
-            .iter()
-            .map(|reach| reach.iter().zip(&delta).map(|(r, d)| r * d).sum())
-            .collect();
-        let worst = whole.iter().copied().fold(0.0_f64, f64::max);
-        let steps = ((worst / (2.0 * tolerance)).ceil() as usize).clamp(1, 1 << 24);
-        let mut inflation = Inflation {
-            shapes: vec![0.0; whole.len()],
-            links: vec![0.0; robot.links.len()],
-            w: vec![0.0; delta.len()],
-        };
-        let mut q = vec![0.0; a.len()];
+        let mut sweep = Sweep::new(robot, a, b, tolerance);
         let mut scratch = Vec::new();
-        // Sets `inflation` and `q` for the stretch [t0, t1]: its middle, every shape grown by
-        // what it sweeps over the stretch.
-        let stretch = |t0: f64, t1: f64, inflation: &mut Inflation, q: &mut [f64]| {
-            let half = 0.5 * (t1 - t0);
-            for (e, w) in inflation.shapes.iter_mut().zip(&whole) {
-                *e = w * half;
-            }
-            inflation.links.fill(0.0);
-            for (s, e) in robot.shapes.iter().zip(&inflation.shapes) {
-                inflation.links[s.link] = inflation.links[s.link].max(*e);
-            }
-            for (w, d) in inflation.w.iter_mut().zip(&delta) {
-                *w = d * half;
-            }
-            let t = 0.5 * (t0 + t1);
-            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
-                *v = x + t * (y - x);
-            }
-        };
-        // A stretch that fails is halved (halving what its shapes sweep) down to
-        // REFINE_LEVELS times, so only a true contact, or a pass within about
-        // tolerance / 2^REFINE_LEVELS, rejects the edge. A stretch's inflated check proves
-        // every pair it does not report free over the whole stretch, so the halves re-test
-        // only the pairs that failed ([`Scene::collide_pairs_inflated`]).
+        // The edge is proven free up to `end`; `last` is the previous stretch's middle, whose
+        // speeds bound the next one's.
+        let (mut end, mut last) = (0.0_f64, None);
         let mut stack: Vec<Refinement> = Vec::new();
-        for i in 0..steps {
-            let (t0, t1) = (i as f64 / steps as f64, (i + 1) as f64 / steps as f64);
-            stretch(t0, t1, &mut inflation, &mut q);
-            scratch.clear();
-            if !self.collide_inflated(r, &q, Pass::First, Some(&inflation), &mut scratch) {
-                continue;
+        while end < 1.0 {
+            let ahead = match last {
+                None => sweep.static_half(),
+                Some(c) => sweep.predicted_half(end - c),
             }
-            // Every pair that fails over this stretch.
+            .min(0.5 * (1.0 - end));
+            let c = end + ahead;
             scratch.clear();
-            self.collide_inflated(r, &q, Pass::All, Some(&inflation), &mut scratch);
-            scratch.sort_unstable();
-            scratch.dedup();
-            stack.clear();
-            stack.push((t0, t1, 0, std::mem::take(&mut scratch)));
-            while let Some((s0, s1, level, pairs)) = stack.pop() {
-                if level == REFINE_LEVELS {
-                    return MotionCheck::Invalid { last_valid: t0 };
+            let (half, hit, touching) = sweep.at(c, |posed, speeds| {
+                let half = speeds.largest_half().min(ahead.max(1.0 - c)).max(ahead);
+                let inflation = speeds.inflate(half);
+                let hit = self.collide_posed(r, posed, Pass::First, Some(inflation), &mut scratch);
+                let mut touching = false;
+                if hit {
+                    // Every pair that fails over this stretch.
+                    scratch.clear();
+                    self.collide_posed(r, posed, Pass::All, Some(inflation), &mut scratch);
+                    // Does one of them collide at the middle itself? Then so does the edge.
+                    let mut at_middle = Vec::new();
+                    self.collide_pairs_posed(
+                        r,
+                        posed,
+                        speeds.inflate(0.0),
+                        &scratch,
+                        &mut at_middle,
+                    );
+                    touching = !at_middle.is_empty();
                 }
-                let mid = 0.5 * (s0 + s1);
-                for (h0, h1) in [(mid, s1), (s0, mid)] {
-                    stretch(h0, h1, &mut inflation, &mut q);
-                    let mut failing = Vec::new();
-                    self.collide_pairs_inflated(r, &q, &inflation, &pairs, &mut failing);
-                    if !failing.is_empty() {
-                        stack.push((h0, h1, level + 1, failing));
+                (half, hit, touching)
+            });
+            if touching {
+                return MotionCheck::Invalid { last_valid: end };
+            }
+            if hit {
+                scratch.sort_unstable();
+                scratch.dedup();
+                // Only the part of the stretch not yet proven, within the edge, needs it.
+                let (lo, hi) = (end, (c + half).min(1.0));
+                stack.clear();
+                stack.push((
+                    0.5 * (lo + hi),
+                    0.5 * (hi - lo),
+                    0,
+                    std::mem::take(&mut scratch),
+                ));
+                while let Some((m, h, level, pairs)) = stack.pop() {
+                    if level == REFINE_LEVELS {
+                        return MotionCheck::Invalid { last_valid: end };
+                    }
+                    let h = 0.5 * h;
+                    for m in [m + h, m - h] {
+                        let mut failing = Vec::new();
+                        sweep.at(m, |posed, speeds| {
+                            let inflation = speeds.inflate(h);
+                            self.collide_pairs_posed(r, posed, inflation, &pairs, &mut failing);
+                        });
+                        if !failing.is_empty() {
+                            stack.push((m, h, level + 1, failing));
+                        }
                     }
                 }
             }
+            end = c + half;
+            last = Some(c);
         }
         MotionCheck::Valid
     }
 }
 
-/// A stretch still to prove free in a certified check: its ends, its refinement level, and
-/// the pairs that failed over its parent.
+/// The sweep bounds of one certified edge ([`Scene::check_motion_certified`]) and the
+/// buffers its stretches reuse.
+struct Sweep<'a> {
+    robot: &'a Robot,
+    a: &'a [f64],
+    /// `b - a`: the joints' rates per unit of the edge parameter.
+    rate: Vec<f64>,
+    tolerance: f64,
+    /// Per shape: the configuration-independent speed bound `sum_j R_j |rate_j|`.
+    whole: Vec<f64>,
+    /// Per shape: how fast its speed can change ([`Robot::speed_change`]).
+    change: Vec<f64>,
+    q: Vec<f64>,
+    twists: Vec<Twist>,
+    speeds: Speeds,
+}
+
+/// The shapes' speeds at one stretch's middle, and the inflation they give.
+struct Speeds {
+    /// Per shape, the largest speed of its points.
+    speed: Vec<f64>,
+    /// Copies of [`Sweep::whole`], [`Sweep::change`] and the rate's magnitudes.
+    whole: Vec<f64>,
+    change: Vec<f64>,
+    delta: Vec<f64>,
+    tolerance: f64,
+    inflation: Inflation,
+    /// Per shape, its link.
+    links_of: Vec<usize>,
+}
+
+impl Speeds {
+    /// The sweep of shape `s` over a stretch of half-length `h` around this middle.
+    #[inline]
+    fn sweep(&self, s: usize, h: f64) -> f64 {
+        (h * self.speed[s] + 0.5 * h * h * self.change[s]).min(h * self.whole[s])
+    }
+
+    /// The longest half-length that keeps every shape's sweep within the tolerance.
+    fn largest_half(&self) -> f64 {
+        let tol = self.tolerance;
+        (0..self.speed.len())
+            .map(|s| {
+                let (v, m) = (self.speed[s], self.change[s]);
+                let by_speed = 2.0 * tol / (v + (v * v + 2.0 * m * tol).sqrt());
+                by_speed.max(tol / self.whole[s])
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The inflation of a stretch of half-length `h` around this middle.
+    fn inflate(&mut self, h: f64) -> &Inflation {
+        for s in 0..self.speed.len() {
+            self.inflation.shapes[s] = self.sweep(s, h);
+        }
+        self.inflation.links.fill(0.0);
+        for (l, e) in self.links_of.iter().zip(&self.inflation.shapes) {
+            self.inflation.links[*l] = self.inflation.links[*l].max(*e);
+        }
+        for (w, d) in self.inflation.w.iter_mut().zip(&self.delta) {
+            *w = d * h;
+        }
+        &self.inflation
+    }
+}
+
+impl<'a> Sweep<'a> {
+    fn new(robot: &'a Robot, a: &'a [f64], b: &[f64], tolerance: f64) -> Self {
+        let rate: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
+        let delta: Vec<f64> = rate.iter().map(|d| d.abs()).collect();
+        let whole: Vec<f64> = robot
+            .shape_reach
+            .iter()
+            .map(|reach| reach.iter().zip(&delta).map(|(r, d)| r * d).sum())
+            .collect();
+        let change: Vec<f64> = robot
+            .shape_reach
+            .iter()
+            .map(|reach| robot.speed_change(reach, &rate))
+            .collect();
+        let n = robot.shapes.len();
+        let speeds = Speeds {
+            speed: vec![0.0; n],
+            whole: whole.clone(),
+            change: change.clone(),
+            delta,
+            tolerance,
+            inflation: Inflation {
+                shapes: vec![0.0; n],
+                links: vec![0.0; robot.links.len()],
+                w: vec![0.0; a.len()],
+            },
+            links_of: robot.shapes.iter().map(|s| s.link).collect(),
+        };
+        Sweep {
+            robot,
+            a,
+            rate,
+            tolerance,
+            whole,
+            change,
+            q: vec![0.0; a.len()],
+            twists: Vec::new(),
+            speeds,
+        }
+    }
+
+    /// The half-length of the first stretch: the configuration-independent bound alone.
+    fn static_half(&self) -> f64 {
+        let worst = self.whole.iter().copied().fold(0.0_f64, f64::max);
+        if worst > 0.0 {
+            self.tolerance / worst
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// A half-length `h` that the stretch centred `gap + h` after the last stretch's middle
+    /// is sure to allow, from the speeds there (each at most `V + (gap + h) M` at the new
+    /// middle, whose sweep must stay within the tolerance).
+    fn predicted_half(&self, gap: f64) -> f64 {
+        let tol = self.tolerance;
+        (0..self.whole.len())
+            .map(|s| {
+                let (v, m) = (self.speeds.speed[s], self.change[s]);
+                let b = v + gap * m;
+                let by_speed = 2.0 * tol / (b + (b * b + 6.0 * m * tol).sqrt());
+                by_speed.max(tol / self.whole[s])
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Poses the robot at `a + t (b - a)`, computes its shapes' speeds there and runs `f`
+    /// on the posed frames and the speeds (one collision pass counted).
+    fn at<R>(&mut self, t: f64, f: impl FnOnce(&mut Posed, &mut Speeds) -> R) -> R {
+        for ((v, x), d) in self.q.iter_mut().zip(self.a).zip(&self.rate) {
+            *v = x + t * d;
+        }
+        count_pass();
+        let (robot, q, rate) = (self.robot, &self.q, &self.rate);
+        let (twists, speeds) = (&mut self.twists, &mut self.speeds);
+        with_posed(|posed| {
+            robot.pose_frames(q, posed);
+            robot.twists(&posed.frames, rate, twists);
+            for (s, v) in speeds.speed.iter_mut().enumerate() {
+                *v = robot.shape_speed(s, &posed.frames, twists);
+            }
+            f(posed, speeds)
+        })
+    }
+}
+
+/// A stretch still to prove free in a certified check: its middle and half-length, its
+/// refinement level, and the pairs that failed over it.
 type Refinement = (f64, f64, u32, Vec<(Key, Key)>);
 
 /// How often a rejected stretch of a certified edge is halved before the edge is rejected.
@@ -336,6 +496,81 @@ mod tests {
             accepted > 20 && rejected > 20,
             "{accepted} accepted, {rejected} rejected"
         );
+    }
+
+    /// The speed-based sweep of every shape bounds how far any of its points moves over the
+    /// stretch, for random configurations, edges and stretch lengths: points of the shape
+    /// (its core, pushed out by up to the core's radius, rigid with its frame) are followed
+    /// at 200 parameters across the stretch.
+    fn speed_sweeps_hold(robot: &Robot, seed: u64) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (mut fc, mut ft) = (Vec::new(), Vec::new());
+        let mut worst: f64 = 0.0;
+        for _ in 0..300 {
+            let a: Vec<f64> = robot
+                .bounds
+                .iter()
+                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+                .collect();
+            // Edges up to 1.5 rad per joint, stretches up to a fifth of them.
+            let b: Vec<f64> = a.iter().map(|x| x + rng.random_range(-1.5..1.5)).collect();
+            let (c, h) = (rng.random_range(0.0..1.0), rng.random_range(0.0..0.2));
+            let mut sweep = Sweep::new(robot, &a, &b, 0.02);
+            let sweeps: Vec<f64> = sweep.at(c, |_, speeds| {
+                (0..robot.shapes.len())
+                    .map(|s| speeds.sweep(s, h))
+                    .collect()
+            });
+            let at =
+                |t: f64| -> Vec<f64> { a.iter().zip(&b).map(|(x, y)| x + t * (y - x)).collect() };
+            robot.frames(&at(c), &mut fc);
+            for (s, shape) in robot.shapes.iter().enumerate() {
+                let ([p0, p1], radius) = shape.core;
+                let u: f64 = rng.random_range(0.0..=1.0);
+                let dir = nalgebra::Vector3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                )
+                .normalize();
+                let local = p0 + (p1 - p0) * u + dir * radius * rng.random_range(0.0..=1.0);
+                let here = fc[shape.frame].apply(&local);
+                for i in 0..=200 {
+                    let t = c - h + 2.0 * h * i as f64 / 200.0;
+                    robot.frames(&at(t), &mut ft);
+                    let moved = (ft[shape.frame].apply(&local) - here).norm();
+                    assert!(
+                        moved <= sweeps[s] + 1e-12,
+                        "shape {s}: moved {moved} > sweep {}",
+                        sweeps[s]
+                    );
+                    worst = worst.max(moved / sweeps[s].max(1e-300));
+                }
+            }
+        }
+        // The bound is not vacuous: some points come close to it.
+        assert!(
+            worst > 0.5,
+            "the tightest case used only {worst} of the sweep"
+        );
+    }
+
+    #[test]
+    fn speed_sweeps_bound_every_point_of_every_shape() {
+        let panda = crate::scene::lone_panda();
+        speed_sweeps_hold(&panda.robots[0], 5);
+        // A prismatic torso and a revolute arm.
+        let movo = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/movo.urdf");
+        let robot = Robot::from_urdf_file(
+            "m",
+            std::path::Path::new(movo),
+            "base_link",
+            "right_ee_link",
+            Isometry3::identity(),
+        )
+        .unwrap();
+        assert!(robot.dof() == 8, "{} joints", robot.dof());
+        speed_sweeps_hold(&robot, 6);
     }
 
     #[test]

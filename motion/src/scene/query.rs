@@ -24,8 +24,13 @@ pub fn collision_checks_on_this_thread() -> u64 {
     PASSES.with(|c| c.get())
 }
 
+/// Counts one collision pass ([`collision_checks_on_this_thread`]).
+pub(super) fn count_pass() {
+    PASSES.with(|c| c.set(c.get() + 1));
+}
+
 /// Runs `f` with this thread's posing buffer (a fresh one if it is in use: a re-entrant call).
-fn with_posed<R>(f: impl FnOnce(&mut Posed) -> R) -> R {
+pub(super) fn with_posed<R>(f: impl FnOnce(&mut Posed) -> R) -> R {
     thread_local! {
         static POSED: RefCell<Posed> = RefCell::new(Posed::default());
     }
@@ -177,7 +182,7 @@ impl Scene {
         inflation: Option<&Inflation>,
         out: &mut Vec<(Key, Key)>,
     ) -> bool {
-        PASSES.with(|c| c.set(c.get() + 1));
+        count_pass();
         with_posed(|posed| {
             if pass == Pass::Exhaustive {
                 self.robots[r].pose(q, posed);
@@ -190,53 +195,49 @@ impl Scene {
     }
 
     /// Re-tests only `pairs` (pairs found by an inflated [`Pass::All`] check) with robot `r`
-    /// at `q`, its shapes grown by `inflation`: the refinement step of a certified edge check,
-    /// where every other pair is already proven free over the whole stretch. Pushes the pairs
-    /// that still collide to `out`; only the links in `pairs` are posed.
-    pub(crate) fn collide_pairs_inflated(
+    /// posed in `posed` (frames done), its shapes grown by `inflation`: the refinement step of
+    /// a certified edge check, where every other pair is already proven free over the whole
+    /// stretch. Pushes the pairs that still collide to `out`; only the links in `pairs` are
+    /// posed. Not counted as a pass here.
+    pub(super) fn collide_pairs_posed(
         &self,
         r: usize,
-        q: &[f64],
+        posed: &mut Posed,
         inflation: &Inflation,
         pairs: &[(Key, Key)],
         out: &mut Vec<(Key, Key)>,
     ) {
-        let robot = &self.robots[r];
         let ru = r as u32;
-        PASSES.with(|c| c.set(c.get() + 1));
-        with_posed(|posed| {
-            robot.pose_frames(q, posed);
-            let mine = |k: Key| match k {
-                Key::Link(rr, _) => rr == ru,
-                Key::Object(o) => self.objects[o as usize]
-                    .attached
-                    .as_ref()
-                    .is_some_and(|a| a.robot == r),
-                Key::Obstacle(_) => false,
+        let mine = |k: Key| match k {
+            Key::Link(rr, _) => rr == ru,
+            Key::Object(o) => self.objects[o as usize]
+                .attached
+                .as_ref()
+                .is_some_and(|a| a.robot == r),
+            Key::Obstacle(_) => false,
+        };
+        let mut a_insts: Vec<Inst<'_>> = Vec::new();
+        let mut b_insts: Vec<Inst<'_>> = Vec::new();
+        for &(ka, kb) in pairs {
+            self.insts_of(r, ka, posed, inflation, &mut a_insts);
+            self.insts_of(r, kb, posed, inflation, &mut b_insts);
+            // Within the robot (links and what it holds) no margin, as for self-collision.
+            let m = if mine(ka) && mine(kb) {
+                0.0
+            } else {
+                self.margin
             };
-            let mut a_insts: Vec<Inst<'_>> = Vec::new();
-            let mut b_insts: Vec<Inst<'_>> = Vec::new();
-            for &(ka, kb) in pairs {
-                self.insts_of(r, ka, posed, inflation, &mut a_insts);
-                self.insts_of(r, kb, posed, inflation, &mut b_insts);
-                // Within the robot (links and what it holds) no margin, as for self-collision.
-                let m = if mine(ka) && mine(kb) {
-                    0.0
-                } else {
-                    self.margin
-                };
-                let hit = a_insts.iter().any(|a| {
-                    b_insts.iter().any(|b| {
-                        let m = m + a.eps + b.eps;
-                        a.aabb.loosened(m).intersects(&b.aabb)
-                            && within(a.shape, &a.placed, b.shape, &b.placed, m)
-                    })
-                });
-                if hit {
-                    out.push((ka, kb));
-                }
+            let hit = a_insts.iter().any(|a| {
+                b_insts.iter().any(|b| {
+                    let m = m + a.eps + b.eps;
+                    a.aabb.loosened(m).intersects(&b.aabb)
+                        && within(a.shape, &a.placed, b.shape, &b.placed, m)
+                })
+            });
+            if hit {
+                out.push((ka, kb));
             }
-        });
+        }
     }
 
     /// The posed shapes of body `k` (robot `r` posed in `posed`, frames done; its links are
@@ -341,7 +342,7 @@ impl Scene {
     /// and collide most often, and each link's shapes are posed only when the pass reaches
     /// it; the other robots link AABB by link AABB; free objects; self-collision by link
     /// pairs; held objects last. `posed` holds the frames ([`Robot::pose_frames`]).
-    fn collide_posed(
+    pub(super) fn collide_posed(
         &self,
         r: usize,
         posed: &mut Posed,

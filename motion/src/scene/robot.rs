@@ -34,6 +34,14 @@ struct Segment {
     motion: Motion,
 }
 
+/// How a frame moves along an edge, per unit of the edge's parameter: its angular velocity
+/// `w` and the velocity `v` of its origin.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Twist {
+    pub(crate) w: Vector3<f64>,
+    pub(crate) v: Vector3<f64>,
+}
+
 /// One collision shape of a robot link.
 #[derive(Debug, Clone)]
 pub(crate) struct LinkShape {
@@ -50,6 +58,10 @@ pub(crate) struct LinkShape {
     /// capsules and boxes is this box's world AABB: a little looser than the shape's own,
     /// much cheaper to compute).
     pub(crate) local_aabb: Aabb,
+    /// The shape as one or two points in its frame and a radius around them (a capsule's
+    /// segment ends; else the centre of its bounding sphere): what
+    /// [`Robot::shape_speed`] bounds the speed of.
+    pub(crate) core: ([nalgebra::Point3<f64>; 2], f64),
 }
 
 impl LinkShape {
@@ -306,13 +318,23 @@ impl Robot {
                         })?;
                 let local_aabb = shape.compute_local_aabb();
                 let local = info.offset * origin * inner;
+                let placement = LocalShape::new(shape.as_ref(), &local);
+                let core = match placement {
+                    LocalShape::Capsule { a, b, r } => ([a, b], r),
+                    _ => {
+                        let sphere = shape.compute_local_bounding_sphere();
+                        let c = local * sphere.center;
+                        ([c, c], sphere.radius)
+                    }
+                };
                 shapes.push(LinkShape {
                     link: li,
                     frame: info.frame,
                     local,
-                    placement: LocalShape::new(shape.as_ref(), &local),
+                    placement,
                     shape,
                     local_aabb,
+                    core,
                 });
             }
         }
@@ -367,6 +389,73 @@ impl Robot {
             .zip(w)
             .map(|(r, w)| r * w)
             .sum()
+    }
+
+    /// The twist of every frame (0 = base, as [`Robot::frames`]) posed at `frames` when the
+    /// joints move at `rate` (per unit of an edge's parameter): the velocity propagation of
+    /// the chain, one cross product per segment.
+    pub(crate) fn twists(&self, frames: &[Frame], rate: &[f64], out: &mut Vec<Twist>) {
+        out.clear();
+        let mut cur = Twist::default();
+        out.push(cur);
+        let mut j = 0;
+        for (k, s) in self.segments.iter().enumerate() {
+            cur.v += cur.w.cross(&(frames[k + 1].t - frames[k].t));
+            match s.motion {
+                Motion::Fixed => {}
+                Motion::Revolute(axis) => {
+                    cur.w += frames[k + 1].rot * axis.into_inner() * rate[j];
+                    j += 1;
+                }
+                Motion::Prismatic(axis) => {
+                    cur.v += frames[k + 1].rot * axis.into_inner() * rate[j];
+                    j += 1;
+                }
+            }
+            out.push(cur);
+        }
+    }
+
+    /// The largest speed of any point of shape `s` (its frame posed at `frames`, moving with
+    /// `twists`, [`Robot::twists`]): the faster end of its core, plus the core's radius times
+    /// the angular speed.
+    #[inline]
+    pub(crate) fn shape_speed(&self, s: usize, frames: &[Frame], twists: &[Twist]) -> f64 {
+        let shape = &self.shapes[s];
+        let (f, tw) = (&frames[shape.frame], &twists[shape.frame]);
+        let ([a, b], r) = &shape.core;
+        let speed = |p: &nalgebra::Point3<f64>| (tw.v + tw.w.cross(&(f.rot * p.coords))).norm();
+        speed(a).max(speed(b)) + r * tw.w.norm()
+    }
+
+    /// How fast the speed of any point of a shape with sweep bounds `reach` (a row of
+    /// [`Robot::shape_reach`]) can change along an edge whose joints move at `rate`: with
+    /// `u_j = z_j x (p - o_j)` the point's velocity per unit of joint `j`, the rate of change
+    /// of `sum_j rate_j u_j` is at most `sum_j |rate_j| (W_j R_j + sum_{k >= j} |rate_k| R_k)`,
+    /// `W_j` the angular speed of the joints before `j` and `R` the reach (prismatic joints:
+    /// `|rate_j| W_j`). A point's displacement over `[c - h, c + h]` is then at most
+    /// `h V + h^2 M / 2`, `V` its speed at `c`.
+    pub(crate) fn speed_change(&self, reach: &[f64], rate: &[f64]) -> f64 {
+        let mut tail: f64 = reach.iter().zip(rate).map(|(r, d)| r * d.abs()).sum();
+        let (mut upstream, mut m) = (0.0, 0.0);
+        let mut j = 0;
+        for s in &self.segments {
+            let revolute = match s.motion {
+                Motion::Fixed => continue,
+                Motion::Revolute(_) => true,
+                Motion::Prismatic(_) => false,
+            };
+            let d = rate[j].abs();
+            if revolute {
+                m += d * (upstream * reach[j] + tail);
+                upstream += d;
+            } else {
+                m += d * upstream * reach[j];
+            }
+            tail -= reach[j] * d;
+            j += 1;
+        }
+        m
     }
 
     /// Number of joints.
