@@ -48,10 +48,13 @@ pub(crate) enum LocalShape {
         b: Point3<f64>,
         r: f64,
     },
+    /// `aligned`: the box's axes are the frame's (`rot` is the identity), so placing it
+    /// takes no rotation product.
     Cuboid {
         rot: Matrix3<f64>,
         c: Point3<f64>,
         half: Vector3<f64>,
+        aligned: bool,
     },
     Other {
         iso: Isometry3<f64>,
@@ -64,7 +67,12 @@ impl LocalShape {
         match Placed::new(shape, local) {
             Placed::Ball { c, r } => LocalShape::Ball { c, r },
             Placed::Capsule { a, b, r } => LocalShape::Capsule { a, b, r },
-            Placed::Cuboid { rot, c, half } => LocalShape::Cuboid { rot, c, half },
+            Placed::Cuboid { rot, c, half } => LocalShape::Cuboid {
+                rot,
+                c,
+                half,
+                aligned: (rot - Matrix3::identity()).abs().max() < 1e-12,
+            },
             Placed::Other { iso } => LocalShape::Other { iso },
         }
     }
@@ -91,8 +99,13 @@ impl LocalShape {
                     Aabb::new(a.inf(&b) - h, a.sup(&b) + h),
                 )
             }
-            LocalShape::Cuboid { rot, c, half } => {
-                let rot = frame.rot * rot;
+            LocalShape::Cuboid {
+                rot,
+                c,
+                half,
+                aligned,
+            } => {
+                let rot = if aligned { frame.rot } else { frame.rot * rot };
                 let c = frame.apply(&c);
                 let h = rot.abs() * half;
                 (Placed::Cuboid { rot, c, half }, Aabb::new(c - h, c + h))
