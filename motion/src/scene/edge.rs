@@ -370,8 +370,19 @@ impl<'a> Sweep<'a> {
         with_posed(|posed| {
             robot.pose_frames(q, posed);
             robot.twists(&posed.frames, rate, twists);
-            for (s, v) in speeds.speed.iter_mut().enumerate() {
-                *v = robot.shape_speed(s, &posed.frames, twists);
+            for (k, (_, range)) in robot.link_spans.iter().enumerate() {
+                match &robot.span_cores[k] {
+                    Some(core) => {
+                        let f = robot.shapes[range.start].frame;
+                        let v = Robot::core_speed(core, &posed.frames[f], &twists[f]);
+                        speeds.speed[range.clone()].fill(v);
+                    }
+                    None => {
+                        for s in range.clone() {
+                            speeds.speed[s] = robot.shape_speed(s, &posed.frames, twists);
+                        }
+                    }
+                }
             }
             f(posed, speeds)
         })

@@ -31,6 +31,10 @@ struct Segment {
     origin: Isometry3<f64>,
     /// `origin` as a matrix frame, for forward kinematics.
     origin_frame: Frame,
+    /// When `origin`'s rotation only permutes and flips axes (URDF joint origins are mostly
+    /// identities and quarter turns): per column, the source column and its sign, so
+    /// composing it moves columns instead of multiplying matrices.
+    origin_turn: Option<[(usize, f64); 3]>,
     motion: Motion,
 }
 
@@ -130,6 +134,9 @@ pub(crate) struct Robot {
     /// Each link with shapes and the range of its shapes in `shapes` (a link's shapes are
     /// contiguous).
     pub(crate) link_spans: Vec<(usize, std::ops::Range<usize>)>,
+    /// Per entry of `link_spans`: for a link of several small shapes that are not capsules
+    /// (fingers of boxes), one sphere around them all, whose speed bounds each of theirs.
+    pub(crate) span_cores: Vec<Option<([nalgebra::Point3<f64>; 2], f64)>>,
     /// URDF parent/child neighbours of each link (indices into `links`).
     pub(crate) neighbours: Vec<Vec<usize>>,
     pub(crate) base_pose: Isometry3<f64>,
@@ -182,6 +189,7 @@ impl Robot {
             .map(|s| Segment {
                 origin: s.origin,
                 origin_frame: Frame::from_isometry(&s.origin),
+                origin_turn: signed_permutation(&Frame::from_isometry(&s.origin).rot),
                 motion: match s.joint_type {
                     JointType::Fixed => Motion::Fixed,
                     JointType::Revolute | JointType::Continuous => {
@@ -355,6 +363,23 @@ impl Robot {
                 _ => link_spans.push((s.link, i..i + 1)),
             }
         }
+        let span_cores = link_spans
+            .iter()
+            .map(|(_, range)| {
+                let clustered = range.len() > 1
+                    && shapes[range.clone()]
+                        .iter()
+                        .all(|s| !matches!(s.placement, LocalShape::Capsule { .. }));
+                clustered.then(|| {
+                    let mut bb = Aabb::new_invalid();
+                    for s in &shapes[range.clone()] {
+                        bb.merge(&s.local_aabb.transform_by(&s.local));
+                    }
+                    let c = bb.center();
+                    ([c, c], bb.half_extents().norm())
+                })
+            })
+            .collect();
         let q: Vec<f64> = bounds
             .iter()
             .map(|&(lo, hi): &(f64, f64)| 0.0_f64.clamp(lo, hi))
@@ -370,6 +395,7 @@ impl Robot {
             frame_reach,
             shape_reach,
             link_spans,
+            span_cores,
             neighbours,
             base_pose,
             base_frame: Frame::from_isometry(&base_pose),
@@ -422,10 +448,26 @@ impl Robot {
     #[inline]
     pub(crate) fn shape_speed(&self, s: usize, frames: &[Frame], twists: &[Twist]) -> f64 {
         let shape = &self.shapes[s];
-        let (f, tw) = (&frames[shape.frame], &twists[shape.frame]);
-        let ([a, b], r) = &shape.core;
-        let speed = |p: &nalgebra::Point3<f64>| (tw.v + tw.w.cross(&(f.rot * p.coords))).norm();
-        speed(a).max(speed(b)) + r * tw.w.norm()
+        Self::core_speed(&shape.core, &frames[shape.frame], &twists[shape.frame])
+    }
+
+    /// The largest speed of any point within `core` (points in frame `f`, and a radius)
+    /// when the frame moves with twist `tw`.
+    #[inline]
+    pub(crate) fn core_speed(
+        core: &([nalgebra::Point3<f64>; 2], f64),
+        f: &Frame,
+        tw: &Twist,
+    ) -> f64 {
+        let ([a, b], r) = core;
+        let speed2 =
+            |p: &nalgebra::Point3<f64>| (tw.v + tw.w.cross(&(f.rot * p.coords))).norm_squared();
+        let fastest = if a == b {
+            speed2(a)
+        } else {
+            speed2(a).max(speed2(b))
+        };
+        fastest.sqrt() + r * tw.w.norm()
     }
 
     /// How fast the speed of any point of a shape with sweep bounds `reach` (a row of
@@ -478,7 +520,20 @@ impl Robot {
         out.push(t);
         let mut qi = 0;
         for s in &self.segments {
-            t = t.then(&s.origin_frame);
+            t = match &s.origin_turn {
+                Some(turn) => {
+                    let col = |(i, sign): (usize, f64)| t.rot.column(i) * sign;
+                    Frame {
+                        rot: nalgebra::Matrix3::from_columns(&[
+                            col(turn[0]),
+                            col(turn[1]),
+                            col(turn[2]),
+                        ]),
+                        t: t.rot * s.origin_frame.t + t.t,
+                    }
+                }
+                None => t.then(&s.origin_frame),
+            };
             match s.motion {
                 Motion::Fixed => {}
                 Motion::Revolute(axis) => {
@@ -514,9 +569,9 @@ impl Robot {
             },
             Aabb::new_invalid(),
         );
-        out.shapes.clear();
+        // Shapes and link AABBs are read only once their span is posed (which sets them), so
+        // the buffers keep what they hold.
         out.shapes.resize(self.shapes.len(), unposed);
-        out.links.clear();
         out.links.resize(self.links.len(), Aabb::new_invalid());
         out.done.clear();
         out.done.resize(self.link_spans.len(), false);
@@ -529,6 +584,7 @@ impl Robot {
             return;
         }
         let (link, range) = &self.link_spans[k];
+        out.links[*link] = Aabb::new_invalid();
         for i in range.clone() {
             let s = &self.shapes[i];
             let (placed, aabb) = s.place(&out.frames[s.frame]);
@@ -641,6 +697,21 @@ fn reach_with_offset(frame: &[f64], segments: &[Segment], f: usize, extent: f64)
         }
     }
     out
+}
+
+/// `rot` as a signed permutation — per column `j`, the `(i, sign)` with `rot[(i, j)] =
+/// sign` and zeros elsewhere — if it is one (to 1e-12).
+fn signed_permutation(rot: &nalgebra::Matrix3<f64>) -> Option<[(usize, f64); 3]> {
+    let mut out = [(0, 1.0); 3];
+    for (j, entry) in out.iter_mut().enumerate() {
+        let col = rot.column(j);
+        let i = col.iamax();
+        if (col[i].abs() - 1.0).abs() > 1e-12 || (0..3).any(|k| k != i && col[k].abs() > 1e-12) {
+            return None;
+        }
+        *entry = (i, col[i].signum());
+    }
+    Some(out)
 }
 
 /// Replaces each cylinder capped by two spheres of its radius centred on its end faces — how
