@@ -157,6 +157,7 @@ impl Scene {
         // speeds bound the next one's.
         let (mut end, mut last) = (0.0_f64, None);
         let mut stack: Vec<Refinement> = Vec::new();
+        let mut spans: Vec<usize> = Vec::new();
         while end < 1.0 {
             let ahead = match last {
                 None => sweep.static_half(),
@@ -207,10 +208,28 @@ impl Scene {
                         return MotionCheck::Invalid { last_valid: end };
                     }
                     let h = 0.5 * h;
+                    // Only the links in these pairs need speeds and sweeps.
+                    spans.clear();
+                    for (ka, kb) in &pairs {
+                        for k in [ka, kb] {
+                            if let Key::Link(rr, l) = *k
+                                && rr as usize == r
+                            {
+                                spans.push(robot.span_of[l as usize]);
+                            }
+                        }
+                    }
+                    let some = if pairs.iter().any(|(ka, kb)| {
+                        matches!(ka, Key::Object(_)) || matches!(kb, Key::Object(_))
+                    }) {
+                        None
+                    } else {
+                        Some(&spans[..])
+                    };
                     for m in [m + h, m - h] {
                         let mut failing = Vec::new();
-                        sweep.at(m, |posed, speeds| {
-                            let inflation = speeds.inflate(h);
+                        sweep.at_spans(m, some, |posed, speeds| {
+                            let inflation = speeds.inflate_spans(robot, h, some);
                             self.collide_pairs_posed(r, posed, inflation, &pairs, &mut failing);
                         });
                         if !failing.is_empty() {
@@ -277,6 +296,27 @@ impl Speeds {
     }
 
     /// The inflation of a stretch of half-length `h` around this middle.
+    /// [`Speeds::inflate`] of only the shapes of the link spans `spans` (all with `None`;
+    /// the other shapes' sweeps are left stale), for a refinement that tests only their pairs.
+    fn inflate_spans(&mut self, robot: &Robot, h: f64, spans: Option<&[usize]>) -> &Inflation {
+        let Some(spans) = spans else {
+            return self.inflate(h);
+        };
+        for &k in spans {
+            let (link, range) = &robot.link_spans[k];
+            let mut largest: f64 = 0.0;
+            for s in range.clone() {
+                self.inflation.shapes[s] = self.sweep(s, h);
+                largest = largest.max(self.inflation.shapes[s]);
+            }
+            self.inflation.links[*link] = largest;
+        }
+        for (w, d) in self.inflation.w.iter_mut().zip(&self.delta) {
+            *w = d * h;
+        }
+        &self.inflation
+    }
+
     fn inflate(&mut self, h: f64) -> &Inflation {
         for s in 0..self.speed.len() {
             self.inflation.shapes[s] = self.sweep(s, h);
@@ -361,6 +401,16 @@ impl<'a> Sweep<'a> {
     /// Poses the robot at `a + t (b - a)`, computes its shapes' speeds there and runs `f`
     /// on the posed frames and the speeds (one collision pass counted).
     fn at<R>(&mut self, t: f64, f: impl FnOnce(&mut Posed, &mut Speeds) -> R) -> R {
+        self.at_spans(t, None, f)
+    }
+
+    /// [`Sweep::at`] computing the speeds of only the link spans `spans` (all with `None`).
+    fn at_spans<R>(
+        &mut self,
+        t: f64,
+        spans: Option<&[usize]>,
+        f: impl FnOnce(&mut Posed, &mut Speeds) -> R,
+    ) -> R {
         for ((v, x), d) in self.q.iter_mut().zip(self.a).zip(&self.rate) {
             *v = x + t * d;
         }
@@ -370,7 +420,10 @@ impl<'a> Sweep<'a> {
         with_posed(|posed| {
             robot.pose_frames(q, posed);
             robot.twists(&posed.frames, rate, twists);
-            for (k, (_, range)) in robot.link_spans.iter().enumerate() {
+            let count = spans.map_or(robot.link_spans.len(), <[usize]>::len);
+            for i in 0..count {
+                let k = spans.map_or(i, |s| s[i]);
+                let range = &robot.link_spans[k].1;
                 match &robot.span_cores[k] {
                     Some(core) => {
                         let f = robot.shapes[range.start].frame;

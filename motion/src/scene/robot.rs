@@ -134,6 +134,8 @@ pub(crate) struct Robot {
     /// Each link with shapes and the range of its shapes in `shapes` (a link's shapes are
     /// contiguous).
     pub(crate) link_spans: Vec<(usize, std::ops::Range<usize>)>,
+    /// Per link, its entry in `link_spans` (`usize::MAX` for a link without shapes).
+    pub(crate) span_of: Vec<usize>,
     /// Per entry of `link_spans`: for a link of several small shapes that are not capsules
     /// (fingers of boxes), one sphere around them all, whose speed bounds each of theirs.
     pub(crate) span_cores: Vec<Option<([nalgebra::Point3<f64>; 2], f64)>>,
@@ -380,6 +382,10 @@ impl Robot {
                 })
             })
             .collect();
+        let mut span_of = vec![usize::MAX; links.len()];
+        for (k, (l, _)) in link_spans.iter().enumerate() {
+            span_of[*l] = k;
+        }
         let q: Vec<f64> = bounds
             .iter()
             .map(|&(lo, hi): &(f64, f64)| 0.0_f64.clamp(lo, hi))
@@ -396,6 +402,7 @@ impl Robot {
             shape_reach,
             link_spans,
             span_cores,
+            span_of,
             neighbours,
             base_pose,
             base_frame: Frame::from_isometry(&base_pose),
