@@ -275,6 +275,46 @@ pub(crate) fn within(
         let reach = rsum + margin;
         return d2 <= reach * reach;
     }
+    if let (
+        Placed::Cuboid {
+            rot: ra,
+            c: ca,
+            half: ha,
+        },
+        Placed::Cuboid {
+            rot: rb,
+            c: cb,
+            half: hb,
+        },
+    ) = (pa, pb)
+    {
+        // Box `a` grown by `margin` along its axes holds every point within `margin` of it:
+        // boxes the separating-axis test keeps apart are farther than that, and boxes it
+        // cannot part overlap. Only a pair between the two goes to parry.
+        let grown = ha.add_scalar(margin.max(0.0));
+        if boxes_apart(ra, ca, &grown, rb, cb, hb) {
+            return false;
+        }
+        // No axis separates the boxes themselves: they overlap (the 15 axes decide it).
+        if margin <= 0.0 || !boxes_apart(ra, ca, ha, rb, cb, hb) {
+            return true;
+        }
+        // The smaller box lies within its bounding sphere: its centre's distance to the other
+        // box, less the sphere's radius, bounds the boxes' distance from below, and the
+        // centre's distance itself from above.
+        let (small, big) = if ha.norm() <= hb.norm() {
+            ((ca, ha), (rb, cb, hb))
+        } else {
+            ((cb, hb), (ra, ca, ha))
+        };
+        let centre = point_box_sq(&big.0.tr_mul(&(small.0 - big.1)), big.2).sqrt();
+        if centre - small.1.norm() > margin {
+            return false;
+        }
+        if centre <= margin {
+            return true;
+        }
+    }
     pa.with_parry(sa, |sa, ia| {
         pb.with_parry(sb, |sb, ib| {
             if margin > 0.0 {
@@ -288,6 +328,50 @@ pub(crate) fn within(
             }
         })
     })
+}
+
+/// Whether two oriented boxes (axes as the columns of `ra`, `rb`; centres; half extents)
+/// are kept apart by one of the 15 separating axes of the separating-axis test (Gottschalk
+/// et al.; Ericson, Real-Time Collision Detection, 4.4.1), with a small allowance for
+/// nearly parallel edges so that rounding never separates touching boxes.
+fn boxes_apart(
+    ra: &Matrix3<f64>,
+    ca: &Point3<f64>,
+    ha: &Vector3<f64>,
+    rb: &Matrix3<f64>,
+    cb: &Point3<f64>,
+    hb: &Vector3<f64>,
+) -> bool {
+    // `b`'s axes and centre in `a`'s frame.
+    let r = ra.tr_mul(rb);
+    let t = ra.tr_mul(&(cb - ca));
+    let abs = r.abs().add_scalar(1e-12);
+    for i in 0..3 {
+        let rb_i = hb[0] * abs[(i, 0)] + hb[1] * abs[(i, 1)] + hb[2] * abs[(i, 2)];
+        if t[i].abs() > ha[i] + rb_i {
+            return true;
+        }
+    }
+    for j in 0..3 {
+        let ra_j = ha[0] * abs[(0, j)] + ha[1] * abs[(1, j)] + ha[2] * abs[(2, j)];
+        let tj = t[0] * r[(0, j)] + t[1] * r[(1, j)] + t[2] * r[(2, j)];
+        if tj.abs() > ra_j + hb[j] {
+            return true;
+        }
+    }
+    for i in 0..3 {
+        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+        for j in 0..3 {
+            let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
+            let ra_ = ha[i1] * abs[(i2, j)] + ha[i2] * abs[(i1, j)];
+            let rb_ = hb[j1] * abs[(i, j2)] + hb[j2] * abs[(i, j1)];
+            let d = t[i2] * r[(i1, j)] - t[i1] * r[(i2, j)];
+            if d.abs() > ra_ + rb_ {
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// The distance between the shapes `sa` placed at `pa` and `sb` at `pb` (0 when they touch or
@@ -501,6 +585,37 @@ mod tests {
             let hit = within(sa.as_ref(), &pa, sb.as_ref(), &pb, m);
             if (ours - m).abs() > 1e-9 {
                 prop_assert_eq!(hit, ours <= m, "distance {} margin {}", ours, m);
+            }
+        }
+
+        /// Boxes the separating-axis test keeps apart (grown by the margin) are farther
+        /// apart than the margin by parry's distance; the boxes here are placed within a
+        /// few centimetres of each other, where the test's answer matters.
+        #[test]
+        fn boxes_kept_apart_by_the_separating_axes_are_beyond_the_margin(
+            ha in vec3(0.2), hb in vec3(0.2), ia in iso(), ib in iso(), m in 0.0..0.05,
+        ) {
+            let (ha, hb) = (ha.abs().add_scalar(0.005), hb.abs().add_scalar(0.005));
+            let (sa, sb) = (SharedShape::cuboid(ha.x, ha.y, ha.z), SharedShape::cuboid(hb.x, hb.y, hb.z));
+            let (pa, pb) = (Placed::new(sa.as_ref(), &ia), Placed::new(sb.as_ref(), &ib));
+            let (Placed::Cuboid { rot: ra, c: ca, .. }, Placed::Cuboid { rot: rb, c: cb, .. }) = (pa, pb) else {
+                panic!("boxes");
+            };
+            let d = query::distance(&ia, sa.as_ref(), &ib, sb.as_ref()).unwrap();
+            if boxes_apart(&ra, &ca, &ha.add_scalar(m), &rb, &cb, &hb) {
+                prop_assert!(d > m - 1e-9, "kept apart at distance {d}, margin {m}");
+            }
+            // And `within` answers as parry's distance does, with no margin too.
+            if (d - m).abs() > 1e-6 {
+                prop_assert_eq!(within(sa.as_ref(), &pa, sb.as_ref(), &pb, m), d <= m);
+            }
+            if d > 1e-6 {
+                prop_assert!(!within(sa.as_ref(), &pa, sb.as_ref(), &pb, 0.0));
+            }
+            if !boxes_apart(&ra, &ca, &ha, &rb, &cb, &hb) {
+                let deep = query::intersection_test(&ia, sa.as_ref(), &ib, sb.as_ref()).unwrap();
+                prop_assert!(deep || d < 1e-9, "no separating axis, distance {d}");
+                prop_assert!(within(sa.as_ref(), &pa, sb.as_ref(), &pb, 0.0));
             }
         }
 
