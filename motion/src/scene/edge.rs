@@ -6,8 +6,8 @@ use super::robot::{Posed, Robot, Twist};
 use super::{Key, Scene, check_resolution};
 use crate::{LastValid, MotionCheck};
 
-/// Visits `1..=steps`: `steps` first, then by bisection, so a blocked edge is usually found
-/// after a few visits; returns the first `i` for which `bad(i)` holds, if any — with
+/// Visits `1..=steps`: `steps` first, then coarse to fine (the odd multiples of each power
+/// of two, the largest first), so a blocked edge is usually found after a few visits; returns the first `i` for which `bad(i)` holds, if any — with
 /// [`LastValid::Wanted`] searching `1..i` for an earlier one once one is found.
 fn first_bad(
     steps: usize,
@@ -21,20 +21,21 @@ fn first_bad(
     if bad(steps) {
         return Some(earliest(steps, &mut bad));
     }
-    let mut queue = std::collections::VecDeque::from([(1usize, steps)]);
-    while let Some((lo, hi)) = queue.pop_front() {
-        if hi <= lo {
-            continue;
+    // Coarse to fine without a queue: the odd multiples of each power-of-two stride, the
+    // largest stride first.
+    if steps < 2 {
+        return None;
+    }
+    let mut stride = 1usize << (usize::BITS - 1 - (steps - 1).leading_zeros());
+    while stride >= 1 {
+        let mut i = stride;
+        while i < steps {
+            if bad(i) {
+                return Some(earliest(i, &mut bad));
+            }
+            i += 2 * stride;
         }
-        let mid = lo + (hi - lo) / 2;
-        if mid >= steps || mid < 1 {
-            continue;
-        }
-        if bad(mid) {
-            return Some(earliest(mid, &mut bad));
-        }
-        queue.push_back((lo, mid));
-        queue.push_back((mid + 1, hi));
+        stride /= 2;
     }
     None
 }
@@ -635,6 +636,21 @@ mod tests {
         .unwrap();
         assert!(robot.dof() == 8, "{} joints", robot.dof());
         speed_sweeps_hold(&robot, 6);
+    }
+
+    #[test]
+    fn every_state_of_an_edge_is_visited_once() {
+        for steps in 1..70 {
+            let mut seen = vec![0; steps + 1];
+            assert_eq!(
+                first_bad(steps, LastValid::NotWanted, |i| {
+                    seen[i] += 1;
+                    false
+                }),
+                None
+            );
+            assert!(seen[1..].iter().all(|&n| n == 1), "{steps}: {seen:?}");
+        }
     }
 
     #[test]
