@@ -121,9 +121,10 @@ impl Scene {
     /// metre for prismatic joints), whatever the configuration; and `h V + h^2 M / 2`, with
     /// `V` the largest speed of its points at the middle `c` (the chain's velocity
     /// propagation at that configuration, usually a few times smaller) and `M` a bound on
-    /// how fast that speed can change ([`Robot::speed_change`]). Each stretch is as long as
-    /// keeps every shape's sweep within `tolerance` metres, so stretches lengthen where the
-    /// arm moves slowly — the price of the proof: a stretch closer than its sweep to an
+    /// how fast that speed can change ([`Robot::speed_change`]). Each stretch is about as
+    /// long as keeps every shape's sweep within `tolerance` metres (as long as the speeds at
+    /// the last middle allowed), so stretches lengthen where the arm moves slowly — the price of the
+    /// proof: a stretch closer than its sweep to an
     /// obstacle cannot be proven free, so it is halved, re-testing only the pairs that
     /// failed, up to 10 times before the edge is rejected — an edge that passes within about
     /// `tolerance / 1024` of an obstacle is rejected though it might just clear it. Joint
@@ -159,16 +160,22 @@ impl Scene {
         let (mut end, mut last) = (0.0_f64, None);
         let mut stack: Vec<Refinement> = Vec::new();
         let mut spans: Vec<usize> = Vec::new();
+        let mut last_half = 0.0_f64;
         while end < 1.0 {
+            // The next stretch is as long as the speeds at the last middle allowed (they
+            // change slowly along an edge), or as long as they guarantee if that is longer. When the
+            // speeds at its middle allow less, its shapes sweep more than the tolerance: the
+            // proof still holds, though a stretch near an obstacle may then need refining.
             let ahead = match last {
                 None => sweep.static_half(),
-                Some(c) => sweep.predicted_half(end - c),
+                Some(c) => last_half.max(sweep.predicted_half(end - c)),
             }
             .min(0.5 * (1.0 - end));
             let c = end + ahead;
             scratch.clear();
-            let (half, hit, touching) = sweep.at(c, |posed, speeds| {
-                let half = speeds.largest_half().min(ahead.max(1.0 - c)).max(ahead);
+            let (half, ideal, hit, touching) = sweep.at(c, |posed, speeds| {
+                let ideal = speeds.largest_half();
+                let half = ideal.min(ahead.max(1.0 - c)).max(ahead);
                 let inflation = speeds.inflate(half);
                 let hit = self.collide_posed(r, posed, Pass::First, Some(inflation), &mut scratch);
                 let mut touching = false;
@@ -187,7 +194,7 @@ impl Scene {
                     );
                     touching = !at_middle.is_empty();
                 }
-                (half, hit, touching)
+                (half, ideal, hit, touching)
             });
             if touching {
                 return MotionCheck::Invalid { last_valid: end };
@@ -241,6 +248,7 @@ impl Scene {
             }
             end = c + half;
             last = Some(c);
+            last_half = ideal;
         }
         MotionCheck::Valid
     }
