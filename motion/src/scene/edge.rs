@@ -163,9 +163,9 @@ impl Scene {
         let mut last_half = 0.0_f64;
         while end < 1.0 {
             // The next stretch is as long as the speeds at the last middle allowed (they
-            // change slowly along an edge), or as long as they guarantee if that is longer. When the
-            // speeds at its middle allow less, its shapes sweep more than the tolerance: the
-            // proof still holds, though a stretch near an obstacle may then need refining.
+            // change slowly along an edge), or as long as they guarantee if that is longer.
+            // When the speeds at its own middle allow less, its shapes sweep more than the
+            // tolerance: the proof still holds, though near an obstacle it may need refining.
             let ahead = match last {
                 None => sweep.static_half(),
                 Some(c) => last_half.max(sweep.predicted_half(end - c)),
