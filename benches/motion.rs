@@ -16,16 +16,7 @@ use relay::scenario::{QueryGoal, Scenario};
 
 /// 1000 uniform joint vectors within `bounds`.
 fn random_states(bounds: &motion::JointBounds, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
-    (0..1000)
-        .map(|_| {
-            bounds
-                .lower()
-                .iter()
-                .zip(bounds.upper())
-                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
-                .collect()
-        })
-        .collect()
+    (0..1000).map(|_| bounds.sample(rng)).collect()
 }
 
 fn bench(c: &mut Criterion) {

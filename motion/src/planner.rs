@@ -53,6 +53,22 @@ impl JointBounds {
         self.lower.len()
     }
 
+    /// A joint vector drawn uniformly from the box, each joint in turn from `rng`.
+    ///
+    /// ```
+    /// use rand::SeedableRng;
+    /// let b = motion::JointBounds::new(vec![-1.0, 0.0], vec![1.0, 2.0]).unwrap();
+    /// let q = b.sample(&mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+    /// assert!((-1.0..=1.0).contains(&q[0]) && (0.0..=2.0).contains(&q[1]));
+    /// ```
+    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec<f64> {
+        self.lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+            .collect()
+    }
+
     /// The bounds of several parts (arms) one after another: the bounds of the concatenated
     /// joint vector.
     pub fn concat(parts: &[JointBounds]) -> Result<Self, MotionError> {

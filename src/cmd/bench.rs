@@ -19,7 +19,7 @@ use motion::scene::collision_checks_on_this_thread;
 const FINE_RECHECK: f64 = 0.01;
 use motion::scene::{Scene, plan_joint_motion};
 use motion::{MotionCheck, PlannerConfig};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use relay::scenario::{QueryGoal, Scenario};
 
@@ -104,12 +104,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 fn random_valid(scene: &Scene, robot: &str, rng: &mut ChaCha8Rng) -> anyhow::Result<Vec<f64>> {
     let bounds = scene.joint_bounds(robot)?;
     for _ in 0..100_000 {
-        let q: Vec<f64> = bounds
-            .lower()
-            .iter()
-            .zip(bounds.upper())
-            .map(|(lo, hi)| rng.random_range(*lo..=*hi))
-            .collect();
+        let q = bounds.sample(rng);
         if scene.is_valid(robot, &q)? {
             return Ok(q);
         }
@@ -162,16 +157,7 @@ fn queries(scenario: &Scenario, scene: &Scene, seed: u64) -> anyhow::Result<Vec<
 fn checks_per_second(scene: &Scene, robot: &str, n: usize, seed: u64) -> anyhow::Result<f64> {
     let bounds = scene.joint_bounds(robot)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    let states: Vec<Vec<f64>> = (0..n.max(1))
-        .map(|_| {
-            bounds
-                .lower()
-                .iter()
-                .zip(bounds.upper())
-                .map(|(lo, hi)| rng.random_range(*lo..=*hi))
-                .collect()
-        })
-        .collect();
+    let states: Vec<Vec<f64>> = (0..n.max(1)).map(|_| bounds.sample(&mut rng)).collect();
     let t = Instant::now();
     let mut valid = 0usize;
     for q in &states {

@@ -327,14 +327,8 @@ impl Scene {
             })
             .collect();
         for (o, obj) in self.objects.iter().enumerate() {
-            if let Some(a) = obj.attached.as_ref().filter(|a| a.robot == r) {
-                let iso = rb.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
-                let eps = inflation.map_or(0.0, |f| {
-                    let local = rb.links[a.link].offset * a.grasp * obj.inner;
-                    let sphere = obj.shape.compute_local_bounding_sphere();
-                    let extent = (local * sphere.center).coords.norm() + sphere.radius;
-                    rb.sweep(rb.links[a.link].frame, extent, &f.w)
-                });
+            if obj.attached.as_ref().is_some_and(|a| a.robot == r) {
+                let (iso, eps) = self.held_pose(r, o, posed, inflation);
                 v.push(Posee {
                     key: Key::Object(o as u32),
                     shape: obj.shape.as_ref(),

@@ -308,15 +308,16 @@ impl Scene {
         }
     }
 
-    /// Object `o`, held by robot `r` (posed in `posed`), with its sweep bound under
-    /// `inflation`.
-    fn held_inst(
+    /// The world pose of object `o`, held by robot `r` (frames posed in `posed`), and how far
+    /// it may sweep under `inflation` (0 without): the holding link's bound for a point as far
+    /// from the link's frame as the object's bounding sphere reaches.
+    pub(super) fn held_pose(
         &self,
         r: usize,
         o: usize,
         posed: &Posed,
         inflation: Option<&Inflation>,
-    ) -> Inst<'_> {
+    ) -> (nalgebra::Isometry3<f64>, f64) {
         let robot = &self.robots[r];
         let obj = &self.objects[o];
         let a = obj.attached.as_ref().expect("a held object");
@@ -327,6 +328,20 @@ impl Scene {
             let extent = (local * sphere.center).coords.norm() + sphere.radius;
             robot.sweep(robot.links[a.link].frame, extent, &f.w)
         });
+        (iso, eps)
+    }
+
+    /// Object `o`, held by robot `r` (posed in `posed`), with its sweep bound under
+    /// `inflation`.
+    fn held_inst(
+        &self,
+        r: usize,
+        o: usize,
+        posed: &Posed,
+        inflation: Option<&Inflation>,
+    ) -> Inst<'_> {
+        let obj = &self.objects[o];
+        let (iso, eps) = self.held_pose(r, o, posed, inflation);
         Inst {
             key: Key::Object(o as u32),
             shape: obj.shape.as_ref(),
