@@ -1,7 +1,8 @@
 //! Builds Relay's C++17 shim over the system OMPL and generates bindings to the shim's C header.
 //!
 //! Order (libgit2-sys / zstd-sys style): environment overrides, then pkg-config, then the shim
-//! with `cc`, then bindgen over `shim/ompl_shim.h` only.
+//! with `cc` (C++17, hidden visibility), then bindgen over `shim/ompl_shim.h` only. Cargo reruns
+//! this script when it, the shim's two files or one of the variables below change.
 //!
 //! Environment:
 //! - `OMPL_SYS_NO_PKG_CONFIG=1`: skip pkg-config; then `OMPL_SYS_INCLUDE_DIR` (OMPL headers),
@@ -12,6 +13,7 @@ use std::path::PathBuf;
 const DEBIAN_HINT: &str = "install the Debian package libompl-dev (apt-get install libompl-dev)";
 
 fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=shim/ompl_shim.h");
     println!("cargo:rerun-if-changed=shim/ompl_shim.cpp");
     for var in [
@@ -36,6 +38,10 @@ fn main() {
         .includes(&includes)
         // ompl.pc forces -std=c++14; we never pass its cflags through, so C++17 wins.
         .flag("-std=c++17")
+        // The shim's symbols (and the OMPL/Boost template code instantiated in it) stay out of
+        // the dynamic symbol table of whatever links it, as in kdl-sys (zstd-rs#58): the C ABI
+        // is linked statically, and another copy of the same inline code elsewhere cannot clash.
+        .flag_if_supported("-fvisibility=hidden")
         .flag_if_supported("-Wno-deprecated-copy")
         .flag_if_supported("-Wno-unused-parameter")
         .flag_if_supported("-Wno-deprecated-declarations")

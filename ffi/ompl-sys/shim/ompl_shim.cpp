@@ -1303,4 +1303,19 @@ ompl_shim_status ompl_shim_problem_path(const ompl_shim_problem *p, double *out,
     });
 }
 
+ompl_shim_status ompl_shim_selftest_throw(int kind, char *msg, size_t msg_len) {
+    return guard(msg, msg_len, [&] {
+        switch (kind) {
+            case OMPL_SHIM_THROW_OMPL:
+                throw ompl::Exception("selftest", "ompl::Exception");
+            case OMPL_SHIM_THROW_STD:
+                throw std::runtime_error("selftest: std::runtime_error");
+            case OMPL_SHIM_THROW_OTHER:
+                throw 42;
+            default:
+                fail(OMPL_SHIM_BAD_ARGUMENT, "unknown selftest kind " + std::to_string(kind));
+        }
+    });
+}
+
 }  // extern "C"

@@ -10,6 +10,25 @@
  *  - callbacks into the caller never throw (the Rust side catches panics and reports them
  *    through the return value).
  *
+ * The exception barrier and what it cannot reach:
+ *  - every fallible function runs its body inside one try/catch (the shim's `guard`): an
+ *    ompl::Exception becomes OMPL_SHIM_EXCEPTION with "OMPL exception: <what>", any other
+ *    std::exception OMPL_SHIM_EXCEPTION with "C++ exception: <what>", anything else
+ *    (`throw 42`) OMPL_SHIM_UNKNOWN_EXCEPTION; ompl_shim_selftest_throw exercises each branch.
+ *  - The barrier only covers the calling thread. Some planners run work on threads OMPL starts
+ *    itself: AnytimePathShortening, CForest, pRRT and pSBL plan on std::threads, and PRM,
+ *    PRMstar, SPARS and SPARStwo check for solutions on a second std::thread during solve. A C++
+ *    exception thrown on such a thread never reaches the guard: it leaves the thread's function
+ *    and std::terminate aborts the process. Nothing on the C side can catch it.
+ *  - How Relay keeps those threads from throwing: the callbacks they call (state validity,
+ *    motion validity, goal distance, log) are Rust `extern "C"` trampolines (motion/src/ffi.rs)
+ *    that run the closure under catch_unwind and report a panic as a return value (-1 = abort,
+ *    NaN goal distance), so no callback throws or unwinds into OMPL; the shim's own callback
+ *    adapters only copy values and compare; and the one OMPL throw known to happen on a
+ *    planner's thread (PathLengthDirectInfSampler on a CompoundStateSpace, in informed planners)
+ *    is avoided by handing compound spaces a RejectionInfSampler. What remains is an allocation
+ *    failure (std::bad_alloc) or an OMPL bug on such a thread, which aborts.
+ *
  * bindgen runs over this header only; it must stay plain C.
  */
 #ifndef RELAY_OMPL_SHIM_H
@@ -33,6 +52,11 @@ typedef int ompl_shim_status;
 #define OMPL_SHIM_BUFFER_TOO_SMALL 6  /* the output buffer is too small; *needed says how big  */
 #define OMPL_SHIM_EXCEPTION 7         /* a std::exception (ompl::Exception included) was thrown */
 #define OMPL_SHIM_UNKNOWN_EXCEPTION 8 /* something that is not a std::exception was thrown      */
+
+/* ---- kinds for ompl_shim_selftest_throw -------------------------------------------------- */
+#define OMPL_SHIM_THROW_OMPL 0  /* an ompl::Exception (a std::runtime_error subclass)           */
+#define OMPL_SHIM_THROW_STD 1   /* a std::runtime_error, not an ompl::Exception                 */
+#define OMPL_SHIM_THROW_OTHER 2 /* an int (`throw 42`): not a std::exception at all             */
 
 /* ---- solve outcome: the values of ompl::base::PlannerStatus::StatusType (checked by the shim) */
 #define OMPL_SHIM_PLANNER_UNKNOWN 0
@@ -205,6 +229,13 @@ ompl_shim_status ompl_shim_problem_interpolate(ompl_shim_problem *problem, size_
 ompl_shim_status ompl_shim_problem_path(const ompl_shim_problem *problem, double *out,
                                         size_t capacity, size_t *path_states, char *msg,
                                         size_t msg_len);
+
+/* ---- test hook ---------------------------------------------------------------------------- */
+
+/* Test hook for the exception barrier: throws the C++ exception named by `kind`
+ * (OMPL_SHIM_THROW_*) inside the same guard every other function uses, and returns what the
+ * guard made of it (a status and the message in msg). An unknown kind is OMPL_SHIM_BAD_ARGUMENT. */
+ompl_shim_status ompl_shim_selftest_throw(int kind, char *msg, size_t msg_len);
 
 #ifdef __cplusplus
 }
