@@ -1,51 +1,64 @@
 //! Resolves names of the lifted AST to indices: objects, predicates, variable slots, types.
+//!
+//! The `Lifted*` types are the domain's formulas and effects after name resolution: predicates and
+//! objects are indices into [`Symbols`], variables are slots of a binding (parameters first, then
+//! one slot per quantified variable). They are still lifted; the grounder instantiates them.
 
+use super::types::TypeHierarchy;
 use crate::error::Error;
 use crate::pddl::{self, Domain, Effect, Formula, NumExpr, Pos, Problem, Term, TimeSpec, Typed};
 use std::collections::HashMap;
 
 /// A term after name resolution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum CTerm {
+pub(crate) enum LiftedTerm {
+    /// A variable: its slot in the binding.
     Var(usize),
+    /// An object or constant: its index in [`Symbols::objects`].
     Obj(u32),
 }
 
+/// An atom after name resolution: a predicate index and its argument terms.
 #[derive(Debug, Clone)]
-pub(crate) struct CAtom {
+pub(crate) struct LiftedAtom {
     pub pred: u32,
-    pub args: Vec<CTerm>,
+    pub args: Vec<LiftedTerm>,
 }
 
 /// A quantified variable: its slot and the objects it ranges over.
-pub(crate) type QVar = (usize, std::rc::Rc<Vec<u32>>);
+pub(crate) type QuantifiedVar = (usize, std::rc::Rc<Vec<u32>>);
 
+/// A condition (precondition, `when` condition or goal) after name resolution; `imply` is
+/// already rewritten as `(or (not a) b)`.
 #[derive(Debug, Clone)]
-pub(crate) enum CF {
+pub(crate) enum LiftedFormula {
     True,
-    Atom(CAtom),
-    Eq(CTerm, CTerm),
-    And(Vec<CF>),
-    Or(Vec<CF>),
-    Not(Box<CF>),
-    Exists(Vec<QVar>, Box<CF>),
-    Forall(Vec<QVar>, Box<CF>),
+    Atom(LiftedAtom),
+    Eq(LiftedTerm, LiftedTerm),
+    And(Vec<LiftedFormula>),
+    Or(Vec<LiftedFormula>),
+    Not(Box<LiftedFormula>),
+    Exists(Vec<QuantifiedVar>, Box<LiftedFormula>),
+    Forall(Vec<QuantifiedVar>, Box<LiftedFormula>),
 }
 
+/// A numeric expression (an action cost or a duration): a constant or a function value from
+/// the problem's `:init`.
 #[derive(Debug, Clone)]
-pub(crate) enum CNum {
+pub(crate) enum LiftedNum {
     Const(f64),
-    Func(String, Vec<CTerm>),
+    Func(String, Vec<LiftedTerm>),
 }
 
+/// An effect after name resolution.
 #[derive(Debug, Clone)]
-pub(crate) enum CE {
-    And(Vec<CE>),
-    Add(CAtom),
-    Del(CAtom),
-    Forall(Vec<QVar>, Box<CE>),
-    When(CF, Box<CE>),
-    Cost(CNum),
+pub(crate) enum LiftedEffect {
+    And(Vec<LiftedEffect>),
+    Add(LiftedAtom),
+    Del(LiftedAtom),
+    Forall(Vec<QuantifiedVar>, Box<LiftedEffect>),
+    When(LiftedFormula, Box<LiftedEffect>),
+    Cost(LiftedNum),
 }
 
 /// An action schema ready for grounding (durative ones keep their timed parts).
@@ -55,19 +68,20 @@ pub(crate) struct Schema {
     /// Candidate objects per parameter.
     pub params: Vec<std::rc::Rc<Vec<u32>>>,
     pub num_slots: usize,
-    pub pre: CF,
-    pub effect: CE,
-    pub durative: Option<DurSchema>,
+    pub pre: LiftedFormula,
+    pub effect: LiftedEffect,
+    pub durative: Option<DurativeSchema>,
 }
 
+/// The timed parts of a durative action schema.
 #[derive(Debug, Clone)]
-pub(crate) struct DurSchema {
-    pub duration: CNum,
-    pub start: CF,
-    pub overall: CF,
-    pub end: CF,
-    pub start_eff: CE,
-    pub end_eff: CE,
+pub(crate) struct DurativeSchema {
+    pub duration: LiftedNum,
+    pub start: LiftedFormula,
+    pub overall: LiftedFormula,
+    pub end: LiftedFormula,
+    pub start_eff: LiftedEffect,
+    pub end_eff: LiftedEffect,
 }
 
 /// Symbol tables of a domain/problem pair.
@@ -94,35 +108,7 @@ fn sem(file: &str, pos: Pos, message: String) -> Error {
 
 impl Symbols {
     pub fn new(d: &Domain, p: &Problem) -> Result<Symbols, Error> {
-        let mut parents: HashMap<String, Vec<String>> = HashMap::new();
-        parents.entry("object".into()).or_default();
-        for (t, ps) in &d.types {
-            parents
-                .entry(t.clone())
-                .or_default()
-                .extend(ps.iter().filter(|x| *x != t).cloned());
-            for q in ps {
-                parents.entry(q.clone()).or_default();
-            }
-        }
-        let ancestors = |t: &str| -> Vec<String> {
-            let mut out = vec![t.to_string()];
-            let mut i = 0;
-            while i < out.len() {
-                if let Some(ps) = parents.get(&out[i]) {
-                    for q in ps {
-                        if !out.contains(q) {
-                            out.push(q.clone());
-                        }
-                    }
-                }
-                i += 1;
-            }
-            if !out.iter().any(|x| x == "object") {
-                out.push("object".into());
-            }
-            out
-        };
+        let types = TypeHierarchy::new(d);
         let mut objects = Vec::new();
         let mut obj_index = HashMap::new();
         let mut object_types: Vec<Vec<String>> = Vec::new();
@@ -133,7 +119,7 @@ impl Symbols {
             .chain(p.objects.iter().map(|o| (o, &p.file)))
         {
             for t in &o.ty {
-                if !parents.contains_key(t) {
+                if !types.is_declared(t) {
                     return Err(Error::Semantic {
                         file: file.clone(),
                         line: 0,
@@ -148,20 +134,14 @@ impl Symbols {
                 objects.len() as u32 - 1
             });
             for t in &o.ty {
-                for a in ancestors(t) {
+                for a in types.ancestors(t) {
                     if !object_types[idx as usize].contains(&a) {
                         object_types[idx as usize].push(a);
                     }
                 }
             }
         }
-        let mut type_objects: HashMap<String, Vec<u32>> =
-            parents.keys().map(|t| (t.clone(), Vec::new())).collect();
-        for (i, ts) in object_types.iter().enumerate() {
-            for t in ts {
-                type_objects.entry(t.clone()).or_default().push(i as u32);
-            }
-        }
+        let type_objects = types.objects_by_type(&object_types);
         let mut preds = Vec::new();
         let mut pred_index = HashMap::new();
         for pd in &d.predicates {
@@ -173,26 +153,9 @@ impl Symbols {
             obj_index,
             preds,
             pred_index,
-            type_objects: type_objects
-                .into_iter()
-                .map(|(k, v)| (k, std::rc::Rc::new(v)))
-                .collect(),
+            type_objects,
             object_types,
         })
-    }
-
-    /// Objects of a (possibly `either`) type.
-    pub fn objects_of(&self, ty: &[String]) -> Option<std::rc::Rc<Vec<u32>>> {
-        if ty.len() == 1 {
-            return self.type_objects.get(&ty[0]).cloned();
-        }
-        let mut v: Vec<u32> = Vec::new();
-        for t in ty {
-            v.extend(self.type_objects.get(t)?.iter());
-        }
-        v.sort_unstable();
-        v.dedup();
-        Some(std::rc::Rc::new(v))
     }
 }
 
@@ -205,7 +168,7 @@ pub(crate) struct Compiler<'a> {
 }
 
 impl Compiler<'_> {
-    fn bind(&mut self, vars: &[Typed]) -> Result<Vec<QVar>, Error> {
+    fn bind(&mut self, vars: &[Typed]) -> Result<Vec<QuantifiedVar>, Error> {
         let mut out = Vec::new();
         for v in vars {
             let objs = self.sym.objects_of(&v.ty).ok_or_else(|| {
@@ -228,14 +191,14 @@ impl Compiler<'_> {
     fn unbind(&mut self, n: usize) {
         self.scope.truncate(self.scope.len() - n);
     }
-    fn term(&self, t: &Term, pos: Pos) -> Result<CTerm, Error> {
+    fn term(&self, t: &Term, pos: Pos) -> Result<LiftedTerm, Error> {
         match t {
             Term::Var(v) => self
                 .scope
                 .iter()
                 .rev()
                 .find(|(n, _)| n == v)
-                .map(|&(_, s)| CTerm::Var(s))
+                .map(|&(_, s)| LiftedTerm::Var(s))
                 .ok_or_else(|| {
                     sem(
                         self.file,
@@ -247,11 +210,11 @@ impl Compiler<'_> {
                 .sym
                 .obj_index
                 .get(c)
-                .map(|&o| CTerm::Obj(o))
+                .map(|&o| LiftedTerm::Obj(o))
                 .ok_or_else(|| sem(self.file, pos, format!("unknown object or constant `{c}`"))),
         }
     }
-    fn atom(&self, a: &pddl::Atom) -> Result<CAtom, Error> {
+    fn atom(&self, a: &pddl::Atom) -> Result<LiftedAtom, Error> {
         let &pred = self.sym.pred_index.get(&a.pred).ok_or_else(|| {
             sem(
                 self.file,
@@ -276,43 +239,46 @@ impl Compiler<'_> {
             .iter()
             .map(|t| self.term(t, a.pos))
             .collect::<Result<_, _>>()?;
-        Ok(CAtom { pred, args })
+        Ok(LiftedAtom { pred, args })
     }
-    pub fn formula(&mut self, f: &Formula) -> Result<CF, Error> {
+    pub fn formula(&mut self, f: &Formula) -> Result<LiftedFormula, Error> {
         Ok(match f {
-            Formula::True => CF::True,
-            Formula::Atom(a) => CF::Atom(self.atom(a)?),
-            Formula::Eq(a, b) => CF::Eq(self.term(a, self.pos)?, self.term(b, self.pos)?),
-            Formula::And(v) => CF::And(
-                v.iter()
-                    .map(|x| self.formula(x))
-                    .collect::<Result<_, _>>()?,
-            ),
-            Formula::Or(v) => CF::Or(
-                v.iter()
-                    .map(|x| self.formula(x))
-                    .collect::<Result<_, _>>()?,
-            ),
-            Formula::Not(x) => CF::Not(Box::new(self.formula(x)?)),
-            Formula::Imply(a, b) => {
-                CF::Or(vec![CF::Not(Box::new(self.formula(a)?)), self.formula(b)?])
+            Formula::True => LiftedFormula::True,
+            Formula::Atom(a) => LiftedFormula::Atom(self.atom(a)?),
+            Formula::Eq(a, b) => {
+                LiftedFormula::Eq(self.term(a, self.pos)?, self.term(b, self.pos)?)
             }
+            Formula::And(v) => LiftedFormula::And(
+                v.iter()
+                    .map(|x| self.formula(x))
+                    .collect::<Result<_, _>>()?,
+            ),
+            Formula::Or(v) => LiftedFormula::Or(
+                v.iter()
+                    .map(|x| self.formula(x))
+                    .collect::<Result<_, _>>()?,
+            ),
+            Formula::Not(x) => LiftedFormula::Not(Box::new(self.formula(x)?)),
+            Formula::Imply(a, b) => LiftedFormula::Or(vec![
+                LiftedFormula::Not(Box::new(self.formula(a)?)),
+                self.formula(b)?,
+            ]),
             Formula::Exists(vs, body) | Formula::Forall(vs, body) => {
                 let q = self.bind(vs)?;
                 let b = self.formula(body)?;
                 self.unbind(vs.len());
                 if matches!(f, Formula::Exists(..)) {
-                    CF::Exists(q, Box::new(b))
+                    LiftedFormula::Exists(q, Box::new(b))
                 } else {
-                    CF::Forall(q, Box::new(b))
+                    LiftedFormula::Forall(q, Box::new(b))
                 }
             }
         })
     }
-    fn num(&self, n: &NumExpr) -> Result<CNum, Error> {
+    fn num(&self, n: &NumExpr) -> Result<LiftedNum, Error> {
         Ok(match n {
-            NumExpr::Const(c) => CNum::Const(*c),
-            NumExpr::Func(name, args) => CNum::Func(
+            NumExpr::Const(c) => LiftedNum::Const(*c),
+            NumExpr::Func(name, args) => LiftedNum::Func(
                 name.clone(),
                 args.iter()
                     .map(|t| self.term(t, self.pos))
@@ -320,19 +286,23 @@ impl Compiler<'_> {
             ),
         })
     }
-    pub fn effect(&mut self, e: &Effect) -> Result<CE, Error> {
+    pub fn effect(&mut self, e: &Effect) -> Result<LiftedEffect, Error> {
         Ok(match e {
-            Effect::And(v) => CE::And(v.iter().map(|x| self.effect(x)).collect::<Result<_, _>>()?),
-            Effect::Add(a) => CE::Add(self.atom(a)?),
-            Effect::Del(a) => CE::Del(self.atom(a)?),
+            Effect::And(v) => {
+                LiftedEffect::And(v.iter().map(|x| self.effect(x)).collect::<Result<_, _>>()?)
+            }
+            Effect::Add(a) => LiftedEffect::Add(self.atom(a)?),
+            Effect::Del(a) => LiftedEffect::Del(self.atom(a)?),
             Effect::Forall(vs, body) => {
                 let q = self.bind(vs)?;
                 let b = self.effect(body)?;
                 self.unbind(vs.len());
-                CE::Forall(q, Box::new(b))
+                LiftedEffect::Forall(q, Box::new(b))
             }
-            Effect::When(c, body) => CE::When(self.formula(c)?, Box::new(self.effect(body)?)),
-            Effect::IncreaseCost(n) => CE::Cost(self.num(n)?),
+            Effect::When(c, body) => {
+                LiftedEffect::When(self.formula(c)?, Box::new(self.effect(body)?))
+            }
+            Effect::IncreaseCost(n) => LiftedEffect::Cost(self.num(n)?),
         })
     }
 }
@@ -385,50 +355,36 @@ pub(crate) fn schemas(d: &Domain, sym: &Symbols) -> Result<Vec<Schema>, Error> {
         let duration = c.num(&a.duration)?;
         let [s, o, e] = parts;
         let [se, ee] = effs;
-        let pre = CF::And(vec![
-            CF::And(s.clone()),
-            CF::And(o.clone()),
-            CF::And(e.clone()),
+        let pre = LiftedFormula::And(vec![
+            LiftedFormula::And(s.clone()),
+            LiftedFormula::And(o.clone()),
+            LiftedFormula::And(e.clone()),
         ]);
-        let effect = CE::And(vec![CE::And(se.clone()), CE::And(ee.clone())]);
+        let effect = LiftedEffect::And(vec![
+            LiftedEffect::And(se.clone()),
+            LiftedEffect::And(ee.clone()),
+        ]);
         out.push(Schema {
             name: a.name.clone(),
             params,
             num_slots: c.num_slots,
             pre,
             effect,
-            durative: Some(DurSchema {
+            durative: Some(DurativeSchema {
                 duration,
-                start: CF::And(s),
-                overall: CF::And(o),
-                end: CF::And(e),
-                start_eff: CE::And(se),
-                end_eff: CE::And(ee),
+                start: LiftedFormula::And(s),
+                overall: LiftedFormula::And(o),
+                end: LiftedFormula::And(e),
+                start_eff: LiftedEffect::And(se),
+                end_eff: LiftedEffect::And(ee),
             }),
         });
     }
     Ok(out)
 }
 
-/// Predicates that some effect changes (the others are static).
-pub(crate) fn fluent_predicates(schemas: &[Schema], n: usize) -> Vec<bool> {
-    fn walk(e: &CE, out: &mut [bool]) {
-        match e {
-            CE::And(v) => v.iter().for_each(|x| walk(x, out)),
-            CE::Add(a) | CE::Del(a) => out[a.pred as usize] = true,
-            CE::Forall(_, b) | CE::When(_, b) => walk(b, out),
-            CE::Cost(_) => {}
-        }
-    }
-    let mut out = vec![false; n];
-    for s in schemas {
-        walk(&s.effect, &mut out);
-    }
-    out
-}
-
 /// Compiles a problem goal.
-pub(crate) fn goal(p: &Problem, sym: &Symbols) -> Result<(CF, usize), Error> {
+pub(crate) fn goal(p: &Problem, sym: &Symbols) -> Result<(LiftedFormula, usize), Error> {
     let mut c = Compiler {
         sym,
         file: &p.file,

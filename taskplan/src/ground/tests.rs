@@ -1,5 +1,6 @@
 use super::*;
 use crate::pddl::{parse_domain, parse_problem};
+use crate::task::FactId;
 
 pub(crate) fn task_of(d: &str, p: &str) -> Task {
     let d = parse_domain("d.pddl", d).unwrap();
