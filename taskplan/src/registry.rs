@@ -172,7 +172,8 @@ fn canonical(name: &str) -> String {
         .collect()
 }
 
-/// Builds the heuristic called `name` for `task` (see [`canonical`] for accepted spellings).
+/// Builds the heuristic called `name` for `task`. Names match ignoring case, `-` and `_`
+/// (`goal_count`, `goal-count` and `goalcount` are one name).
 pub fn heuristic(name: &str, task: &Task) -> Result<Box<dyn Heuristic>, Error> {
     let n = canonical(name);
     HEURISTICS
@@ -191,7 +192,8 @@ pub fn heuristic(name: &str, task: &Task) -> Result<Box<dyn Heuristic>, Error> {
         })
 }
 
-/// Builds the search called `name` (see [`canonical`] for accepted spellings).
+/// Builds the search called `name`. Names match ignoring case, `-` and `_` (`lazy-gbfs`,
+/// `lazy_gbfs` and `LazyGBFS` are one name).
 pub fn search(name: &str, opts: &SearchOptions) -> Result<Box<dyn Search>, Error> {
     let n = canonical(name);
     SEARCHES

@@ -21,6 +21,20 @@ fn anchors(f: &LiftedFormula, out: &mut Vec<LiftedAtom>) {
     }
 }
 
+/// What stays fixed while [`Grounder::bind_rec`] enumerates the bindings of one schema.
+#[derive(Clone, Copy)]
+struct Join<'a> {
+    schema: &'a Schema,
+    /// The schema's join anchors.
+    anchors: &'a [&'a LiftedAtom],
+    /// The order in which anchors are matched (a fixed anchor first).
+    order: &'a [usize],
+    /// An anchor forced to one atom: (anchor index, atom id).
+    fixed: Option<(usize, u32)>,
+    /// Per parameter, which objects its type allows.
+    type_ok: &'a [Vec<bool>],
+}
+
 impl Grounder<'_> {
     /// Marks atom `id` reached (once): it joins the candidates of its predicate and the queue.
     pub(super) fn reach(&mut self, id: u32) {
@@ -54,21 +68,32 @@ impl Grounder<'_> {
             order.retain(|&i| i != k);
             order.insert(0, k);
         }
-        self.bind_rec(s, anchors, &order, 0, fixed, type_ok, &mut b, out);
+        let join = Join {
+            schema: s,
+            anchors,
+            order: &order,
+            fixed,
+            type_ok,
+        };
+        self.bind_rec(&join, 0, &mut b, out);
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// Binds the parameters of anchors `join.order[i..]` to reached atoms, extending the
+    /// partial binding `b`, then enumerates the parameters no anchor binds.
     fn bind_rec(
         &self,
-        s: &Schema,
-        anchors: &[&LiftedAtom],
-        order: &[usize],
+        join: &Join<'_>,
         i: usize,
-        fixed: Option<(usize, u32)>,
-        type_ok: &[Vec<bool>],
         b: &mut Vec<Option<u32>>,
         out: &mut Vec<Vec<u32>>,
     ) {
+        let Join {
+            schema: s,
+            anchors,
+            order,
+            fixed,
+            type_ok,
+        } = *join;
         if i == order.len() {
             // enumerate the parameters no anchor bound
             let free: Vec<usize> = (0..b.len()).filter(|&j| b[j].is_none()).collect();
@@ -120,7 +145,7 @@ impl Grounder<'_> {
                 }
             }
             if ok {
-                self.bind_rec(s, anchors, order, i + 1, fixed, type_ok, b, out);
+                self.bind_rec(join, i + 1, b, out);
             }
             for v in set {
                 b[v] = None;
