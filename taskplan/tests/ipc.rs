@@ -29,9 +29,8 @@ fn ipc_fixtures_plan_and_validate() {
             .collect();
         tasks.sort();
         assert!(tasks.len() >= 5, "{dom}");
-        // depots/task05 and larger are hard for greedy search (Fast Downward's lazy greedy FF does not
-        // solve them in 40 s either); the benchmark covers them
-        // elevators/task05 and larger: the same (see benches/RESULTS.md)
+        // depots/task05 and larger, and elevators/task05 and larger, are hard for greedy search
+        // (for Fast Downward's lazy greedy FF too); the benchmark in RESULTS.md covers them
         let n = match dom {
             "depots" | "elevators" => 4,
             _ => 5,
