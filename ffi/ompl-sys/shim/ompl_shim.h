@@ -23,11 +23,13 @@
  *  - How Relay keeps those threads from throwing: the callbacks they call (state validity,
  *    motion validity, goal distance, log) are Rust `extern "C"` trampolines (motion/src/ffi.rs)
  *    that run the closure under catch_unwind and report a panic as a return value (-1 = abort,
- *    NaN goal distance), so no callback throws or unwinds into OMPL; the shim's own callback
- *    adapters only copy values and compare; and the one OMPL throw known to happen on a
- *    planner's thread (PathLengthDirectInfSampler on a CompoundStateSpace, in informed planners)
- *    is avoided by handing compound spaces a RejectionInfSampler. What remains is an allocation
- *    failure (std::bad_alloc) or an OMPL bug on such a thread, which aborts.
+ *    NaN goal distance), so no callback throws or unwinds into OMPL; the shim's adapters
+ *    around them only copy state values (allocating only for compound states of more than 128
+ *    values, once per thread), interpolate with OMPL's own state space and compare; and the one
+ *    OMPL throw known to happen on a planner's thread (PathLengthDirectInfSampler on a
+ *    CompoundStateSpace, in informed planners) is avoided by handing compound spaces a
+ *    RejectionInfSampler. What remains is an allocation failure (std::bad_alloc) or an OMPL bug
+ *    on such a thread, which aborts the process.
  *
  * bindgen runs over this header only; it must stay plain C.
  */

@@ -383,3 +383,99 @@ fn a_callback_that_fails_aborts_the_solve() {
     );
     assert_eq!(result.path_states, 0);
 }
+
+/// What the worker-thread test's callback records.
+struct ThreadProbe {
+    main: std::thread::ThreadId,
+    calls_off_main: std::sync::atomic::AtomicUsize,
+}
+
+/// Valid for x <= 0.9, abort (-1) beyond; counts the calls made off the test's thread. Like
+/// motion's trampolines it never unwinds: a panic would become -1.
+extern "C" fn abort_far_right(user: *mut c_void, q: *const f64, dim: usize) -> c_int {
+    std::panic::catch_unwind(|| {
+        // SAFETY: `user` is the test's `ThreadProbe`, alive for the whole solve.
+        let probe = unsafe { &*(user as *const ThreadProbe) };
+        if std::thread::current().id() != probe.main {
+            probe
+                .calls_off_main
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        // SAFETY: the shim passes `dim` values valid for the call.
+        let q = unsafe { std::slice::from_raw_parts(q, dim) };
+        if q[0] > 0.9 { -1 } else { 1 }
+    })
+    .unwrap_or(-1)
+}
+
+#[test]
+fn a_callback_on_ompl_worker_threads_aborts_through_its_return_value() {
+    // pRRT checks states on threads OMPL starts itself, out of reach of the shim's guard: the
+    // only channel back is the callback's return value, and it is enough to stop the solve.
+    let p = Problem::new();
+    let mut msg = [0 as c_char; MSG_LEN];
+    assert_eq!(
+        p.set_planner(c"pRRT", &mut msg),
+        OMPL_SHIM_OK,
+        "{}",
+        text(&msg)
+    );
+    let probe = ThreadProbe {
+        main: std::thread::current().id(),
+        calls_off_main: std::sync::atomic::AtomicUsize::new(0),
+    };
+    let user = &probe as *const ThreadProbe as *mut c_void;
+    let (start, goal) = ([-0.5, -0.5], [0.5, 0.5]);
+    // SAFETY: a live handle; the callback and `probe` outlive the solve; start and goal hold
+    // 2 values each.
+    unsafe {
+        assert_eq!(
+            ompl_shim_problem_set_state_validity(
+                p.ptr(),
+                Some(abort_far_right),
+                user,
+                msg.as_mut_ptr(),
+                MSG_LEN
+            ),
+            OMPL_SHIM_OK
+        );
+        assert_eq!(
+            ompl_shim_problem_set_start(p.ptr(), start.as_ptr(), 2, msg.as_mut_ptr(), MSG_LEN),
+            OMPL_SHIM_OK
+        );
+        assert_eq!(
+            ompl_shim_problem_set_goal_states(
+                p.ptr(),
+                goal.as_ptr(),
+                1,
+                2,
+                0.0,
+                msg.as_mut_ptr(),
+                MSG_LEN
+            ),
+            OMPL_SHIM_OK
+        );
+    }
+    let options = ompl_shim_solve_options {
+        time_limit: 30.0,
+        ..Default::default()
+    };
+    let mut result = ompl_shim_solve_result::default();
+    // SAFETY: a live handle, valid options/result pointers, a buffer of MSG_LEN bytes.
+    let status = unsafe {
+        ompl_shim_problem_solve(p.ptr(), &options, &mut result, msg.as_mut_ptr(), MSG_LEN)
+    };
+    assert_eq!(status, OMPL_SHIM_OK, "{}", text(&msg));
+    assert_eq!(result.aborted_by_callback, 1);
+    assert!(
+        result.planning_time < 30.0,
+        "the abort did not stop the solve"
+    );
+    assert!(
+        probe
+            .calls_off_main
+            .load(std::sync::atomic::Ordering::Relaxed)
+            > 0,
+        "pRRT checked no state on a thread of its own"
+    );
+}
