@@ -7,6 +7,8 @@
 //! Environment:
 //! - `OMPL_SYS_NO_PKG_CONFIG=1`: skip pkg-config; then `OMPL_SYS_INCLUDE_DIR` (OMPL headers),
 //!   `OMPL_SYS_EIGEN_INCLUDE_DIR` and `OMPL_SYS_LIB_DIR` say where things are.
+//!
+//! A missing OMPL or libclang is one `cargo::error` line naming the Debian package, as in kdl-sys.
 use std::env;
 use std::path::PathBuf;
 
@@ -25,10 +27,18 @@ fn main() {
         println!("cargo:rerun-if-env-changed={var}");
     }
 
-    let includes = if env::var_os("OMPL_SYS_NO_PKG_CONFIG").is_some() {
+    let found = if env::var_os("OMPL_SYS_NO_PKG_CONFIG").is_some() {
         manual_config()
     } else {
         probe_pkg_config()
+    };
+    let includes = match found {
+        Ok(includes) => includes,
+        Err(reason) => {
+            // `cargo::error` prints exactly this line and fails the build without a backtrace.
+            println!("cargo::error=ompl-sys: {reason}: {DEBIAN_HINT}");
+            return;
+        }
     };
 
     let mut build = cc::Build::new();
@@ -57,34 +67,34 @@ fn main() {
         .default_macro_constant_type(bindgen::MacroTypeVariation::Signed)
         .derive_default(true)
         .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()))
-        .generate()
-        .unwrap_or_else(|e| {
-            panic!(
-                "ompl-sys: bindgen failed on shim/ompl_shim.h ({e}); it needs libclang: install \
-                 the Debian package libclang-dev"
-            )
-        });
-    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    bindings
-        .write_to_file(out.join("bindings.rs"))
-        .expect("ompl-sys: cannot write bindings.rs");
+        .generate();
+    match bindings {
+        Ok(b) => {
+            let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+            b.write_to_file(out.join("bindings.rs"))
+                .expect("ompl-sys: cannot write bindings.rs to OUT_DIR");
+        }
+        Err(e) => println!(
+            "cargo::error=ompl-sys: bindgen failed on shim/ompl_shim.h ({e}); it needs libclang: \
+             install the Debian package libclang-dev"
+        ),
+    }
 }
 
 /// Finds OMPL with pkg-config. Debian's `ompl.pc` has two traps: its `Cflags` force
 /// `-std=c++14` and its `Libs` carry a bogus `-L_link_dirs-NOTFOUND`; we take only the include
 /// paths and emit the link lines ourselves, dropping the bogus directory.
-fn probe_pkg_config() -> Vec<PathBuf> {
-    let lib = match pkg_config::Config::new()
+fn probe_pkg_config() -> Result<Vec<PathBuf>, String> {
+    let lib = pkg_config::Config::new()
         .range_version("1.5".."1.6")
         .cargo_metadata(false)
         .probe("ompl")
-    {
-        Ok(lib) => lib,
-        Err(e) => fail(&format!(
-            "the system OMPL 1.5 was not found by pkg-config ({})",
-            first_line(&e.to_string())
-        )),
-    };
+        .map_err(|e| {
+            format!(
+                "the system OMPL 1.5 was not found by pkg-config ({})",
+                first_line(&e.to_string())
+            )
+        })?;
     for dir in &lib.link_paths {
         if dir.exists() && !is_system_dir(dir) {
             println!("cargo:rustc-link-search=native={}", dir.display());
@@ -120,13 +130,13 @@ fn probe_pkg_config() -> Vec<PathBuf> {
             .join(":")
     );
     println!("cargo:version={}", lib.version);
-    includes
+    Ok(includes)
 }
 
-fn manual_config() -> Vec<PathBuf> {
+fn manual_config() -> Result<Vec<PathBuf>, String> {
     let include = env::var_os("OMPL_SYS_INCLUDE_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| fail("OMPL_SYS_NO_PKG_CONFIG is set but OMPL_SYS_INCLUDE_DIR is not"));
+        .ok_or("OMPL_SYS_NO_PKG_CONFIG is set but OMPL_SYS_INCLUDE_DIR is not")?;
     let eigen = env::var_os("OMPL_SYS_EIGEN_INCLUDE_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("/usr/include/eigen3"));
@@ -137,7 +147,7 @@ fn manual_config() -> Vec<PathBuf> {
         );
     }
     println!("cargo:rustc-link-lib=ompl");
-    vec![include, eigen]
+    Ok(vec![include, eigen])
 }
 
 fn is_system_dir(dir: &std::path::Path) -> bool {
@@ -147,10 +157,4 @@ fn is_system_dir(dir: &std::path::Path) -> bool {
 
 fn first_line(s: &str) -> &str {
     s.lines().find(|l| !l.trim().is_empty()).unwrap_or(s).trim()
-}
-
-fn fail(reason: &str) -> ! {
-    // One clear line; cargo shows a build script's stderr on failure.
-    eprintln!("ompl-sys: {reason}: {DEBIAN_HINT}");
-    std::process::exit(1);
 }
