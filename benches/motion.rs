@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use motion::scene::plan_joint_motion;
+use motion::scene::{Scene, plan_joint_motion};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use relay::scenario::{QueryGoal, Scenario};
@@ -28,9 +28,10 @@ fn bench(c: &mut Criterion) {
             panic!("{name}: a joint goal");
         };
         let certified = Arc::new(scenario.build_scene().expect("the scene builds"));
-        let mut plain = scenario.build_scene().expect("the scene builds");
-        plain.set_edge_tolerance(None).expect("no tolerance");
-        let plain = Arc::new(plain);
+        let mut world = scenario.build_world().expect("the world builds");
+        world.set_edge_tolerance(None).expect("no tolerance");
+        let state = scenario.initial_state(&world).expect("the state");
+        let plain = Arc::new(Scene::new(Arc::new(world), state).expect("the scene"));
         let mut g = c.benchmark_group(format!("motion/{name}"));
         g.sample_size(50);
         for (label, scene) in [("certified", &certified), ("discrete", &plain)] {
@@ -44,7 +45,7 @@ fn bench(c: &mut Criterion) {
                 })
             });
         }
-        let bounds = plain.joint_bounds(&q.robot).expect("the robot");
+        let bounds = plain.world().joint_bounds(&q.robot).expect("the robot");
         let states = random_states(&bounds, &mut ChaCha8Rng::seed_from_u64(1));
         g.throughput(Throughput::Elements(states.len() as u64));
         g.bench_function("is_valid", |b| {
@@ -69,7 +70,7 @@ fn many_obstacles(c: &mut Criterion) {
     let mut g = c.benchmark_group("motion/many_obstacles");
     g.sample_size(30);
     for n in [10usize, 100, 1000] {
-        let mut scene = scenario.build_scene().expect("the scene builds");
+        let mut world = scenario.build_world().expect("the world builds");
         let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
         for i in 0..n {
             let pose = nalgebra::Isometry3::translation(
@@ -78,11 +79,13 @@ fn many_obstacles(c: &mut Criterion) {
                 rng.random_range(0.0..3.0),
             );
             let size = motion::scene::Geometry::cuboid(0.1, 0.1, 0.1);
-            scene
+            world
                 .add_obstacle(&format!("clutter{i}"), size, pose)
                 .expect("a new obstacle");
         }
-        let bounds = scene.joint_bounds(&robot).expect("the robot");
+        let state = scenario.initial_state(&world).expect("the state");
+        let scene = Scene::new(Arc::new(world), state).expect("the scene");
+        let bounds = scene.world().joint_bounds(&robot).expect("the robot");
         let states = random_states(&bounds, &mut rng);
         g.throughput(Throughput::Elements(states.len() as u64));
         g.bench_function(format!("is_valid/{n}"), |b| {

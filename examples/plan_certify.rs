@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use motion::MotionCheck;
-use motion::scene::{collision_checks_on_this_thread, plan_joint_motion};
+use motion::scene::{Scene, collision_checks_on_this_thread, plan_joint_motion};
 use relay::scenario::{QueryGoal, Scenario};
 
 fn main() -> anyhow::Result<()> {
@@ -37,12 +37,14 @@ fn main() -> anyhow::Result<()> {
     let QueryGoal::Joints(goal) = &q.goal else {
         bail!("{path}: the first query needs a joint goal");
     };
-    let mut scene = scenario.build_scene()?;
-    let Some(tolerance) = scene.edge_tolerance() else {
+    let mut world = scenario.build_world()?;
+    let Some(tolerance) = world.edge_tolerance() else {
         bail!("{path}: [scene] has no edge_tolerance to certify with");
     };
-    scene.set_edge_tolerance(None)?;
-    let scene = Arc::new(scene);
+    world.set_edge_tolerance(None)?;
+    let world = Arc::new(world);
+    let state = scenario.initial_state(&world)?;
+    let scene = Arc::new(Scene::new(world, state)?);
     let (mut plan_s, mut cert_s, mut plan_checks, mut cert_checks) = (0.0, 0.0, 0, 0);
     let (mut edges, mut length, mut solved, mut certified) = (0, 0.0, 0, 0);
     for seed in 0..n {

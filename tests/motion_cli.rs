@@ -81,6 +81,7 @@ fn a_joint_goal_gives_a_timed_trajectory_valid_in_the_scene_and_within_the_limit
         .sum();
     assert!((segments - duration).abs() < 1e-9);
     let vmax: Vec<f64> = scene
+        .world()
         .chain("panda")
         .unwrap()
         .limits()
@@ -386,7 +387,7 @@ fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
     assert!(out.is_complete(), "{:?}", out.failure);
     assert_eq!(out.motions.len(), 4);
     let mut check = fresh();
-    let fine = check.edge_resolution() / 4.0;
+    let fine = check.world().edge_resolution() / 4.0;
     assert_eq!(
         motion::multi::check_sequence(&mut check, &out.motions, fine).unwrap(),
         None

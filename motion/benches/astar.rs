@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motion::PlannerConfig;
-use motion::scene::{Geometry, Scene, plan_joint_motion};
+use motion::scene::{Geometry, Scene, World, plan_joint_motion};
 use nalgebra::{Isometry3, Translation3};
 
 const URDF: &str = concat!(
@@ -22,7 +22,7 @@ const START: [f64; 3] = [-1.0, 0.3, 0.2];
 const GOAL: [f64; 3] = [1.0, -0.3, -0.2];
 
 fn scene() -> Arc<Scene> {
-    let mut s = Scene::new();
+    let mut s = World::new();
     s.add_robot("arm", URDF, "base_link", "tool", Isometry3::identity())
         .expect("the planar arm loads");
     s.add_obstacle(
@@ -31,7 +31,7 @@ fn scene() -> Arc<Scene> {
         Isometry3::from_parts(Translation3::new(0.45, 0.0, 0.0), Default::default()),
     )
     .expect("a valid box");
-    Arc::new(s)
+    Arc::new(s.into_scene())
 }
 
 fn configs() -> Vec<(&'static str, PlannerConfig)> {

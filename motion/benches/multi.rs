@@ -16,17 +16,23 @@ use motion::scene::Scene;
 
 const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 
-fn set(scene: &mut Arc<Scene>, ids: &[&str], qs: &[Vec<f64>]) {
-    let s = Arc::get_mut(scene).expect("the bench holds the only reference");
+/// The cell with `ids` at `qs` (a state of the cell's shared world).
+fn at(scene: &Scene, ids: &[&str], qs: &[Vec<f64>]) -> Arc<Scene> {
+    let mut s = scene.clone();
     for (id, q) in ids.iter().zip(qs) {
         s.set_configuration(id, q).expect("a sampled configuration");
     }
+    Arc::new(s)
 }
 
 fn modes(c: &mut Criterion) {
-    let mut scene = Arc::new(panda_cell(PANDA, 2).expect("the Panda cell builds"));
+    let scene = panda_cell(PANDA, 2).expect("the Panda cell builds");
     let ids = ["arm0", "arm1"];
     let queries = random_queries(&scene, &ids, 8, 1, QuerySpace::Shared).expect("valid queries");
+    let starts: Vec<Arc<Scene>> = queries
+        .iter()
+        .map(|(start, _)| at(&scene, &ids, start))
+        .collect();
     let mut config = PlannerConfig::new("RRTConnect");
     config.time_limit = 2.0;
     config.seed = 1;
@@ -35,22 +41,20 @@ fn modes(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("prioritised", |b| {
         b.iter(|| {
-            for (start, goal) in &queries {
-                set(&mut scene, &ids, start);
+            for (from, (_, goal)) in starts.iter().zip(&queries) {
                 let moves: Vec<Move> = ids
                     .iter()
                     .zip(goal)
                     .map(|(id, g)| Move::joints(*id, g.clone()))
                     .collect();
-                black_box(plan_prioritised(&mut scene, &moves, &options, &config).unwrap());
+                black_box(plan_prioritised(from, &moves, &options, &config).unwrap());
             }
         })
     });
     group.bench_function("centralised", |b| {
         b.iter(|| {
-            for (start, goal) in &queries {
-                set(&mut scene, &ids, start);
-                black_box(plan_centralised(&scene, &ids, goal, &config).unwrap());
+            for (from, (_, goal)) in starts.iter().zip(&queries) {
+                black_box(plan_centralised(from, &ids, goal, &config).unwrap());
             }
         })
     });

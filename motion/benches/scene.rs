@@ -6,7 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use motion::scene::{Body, Geometry, Scene};
+use motion::scene::{Body, Geometry, Scene, World};
 use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -15,8 +15,8 @@ const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda
 const BATCH: usize = 1000;
 
 /// A Panda with `n` boxes (2-8 cm) scattered in a shell 0.35-1.0 m around its base.
-fn scene(n: usize, seed: u64) -> Scene {
-    let mut s = Scene::new();
+fn world(n: usize, seed: u64) -> World {
+    let mut s = World::new();
     s.add_robot(
         "panda",
         PANDA,
@@ -43,8 +43,12 @@ fn scene(n: usize, seed: u64) -> Scene {
     s
 }
 
+fn scene(n: usize, seed: u64) -> Scene {
+    world(n, seed).into_scene()
+}
+
 fn configurations(s: &Scene, seed: u64) -> Vec<Vec<f64>> {
-    let bounds = s.joint_bounds("panda").expect("the robot exists");
+    let bounds = s.world().joint_bounds("panda").expect("the robot exists");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..BATCH)
         .map(|_| {
@@ -89,7 +93,7 @@ fn bench(c: &mut Criterion) {
         });
         // With the never-colliding link pairs found by sampling allowed, as a MoveIt setup
         // would ship them: fewer self-collision pairs reach the narrow phase.
-        let mut tuned = scene(n, 1);
+        let mut tuned = world(n, 1);
         for (a, b) in tuned
             .never_colliding_pairs("panda", 10_000, 0)
             .expect("the robot exists")
@@ -98,6 +102,7 @@ fn bench(c: &mut Criterion) {
                 .allow_collision(&Body::link("panda", a), &Body::link("panda", b))
                 .expect("known links");
         }
+        let tuned = tuned.into_scene();
         group.bench_function(format!("is_valid_sampled_acm/{n}_boxes"), |b| {
             b.iter(|| {
                 qs.iter()

@@ -32,7 +32,6 @@
 //! `--time-limit` is the budget of each solve: a prioritised query makes one solve per arm (more
 //! with retreats), a centralised one a single solve over the composite space.
 use std::process::ExitCode;
-use std::sync::Arc;
 
 use clap::Parser;
 use motion::PlannerConfig;
@@ -83,12 +82,10 @@ fn main() -> ExitCode {
     let scene_name = format!("panda_cell_{}", args.queries_in);
     for &arms in &args.arms {
         let run = || -> Result<(), motion::scene::SceneError> {
-            let mut scene = Arc::new(panda_cell(PANDA, arms)?);
-            let ids: Vec<String> = scene.robot_ids().map(str::to_owned).collect();
+            let scene = panda_cell(PANDA, arms)?;
+            let ids: Vec<String> = scene.world().robot_ids().map(str::to_owned).collect();
             let ids: Vec<&str> = ids.iter().map(String::as_str).collect();
-            for report in
-                compare_modes_in(&mut scene, &ids, args.queries, args.seed, space, &config)?
-            {
+            for report in compare_modes_in(&scene, &ids, args.queries, args.seed, space, &config)? {
                 let mode = serde_json::to_value(report.mode).expect("a mode serialises");
                 println!(
                     "{{\"scene\":\"{scene_name}\",\"arms\":{},\"mode\":{mode},\"queries\":{},\"success_rate\":{:?},\"median_ms\":{:.3}}}",

@@ -138,12 +138,3 @@ pub enum MotionError {
         message: String,
     },
 }
-
-impl From<crate::ffi::ShimFailure> for MotionError {
-    fn from(f: crate::ffi::ShimFailure) -> Self {
-        MotionError::Ffi {
-            status: f.status,
-            message: f.message,
-        }
-    }
-}

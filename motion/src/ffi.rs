@@ -705,3 +705,12 @@ impl Problem {
         Ok(out)
     }
 }
+
+impl From<ShimFailure> for crate::error::MotionError {
+    fn from(f: ShimFailure) -> Self {
+        crate::error::MotionError::Ffi {
+            status: f.status,
+            message: f.message,
+        }
+    }
+}

@@ -5,8 +5,10 @@
 //! - [`PlannerConfig`]: the planner by OMPL's class name, tuned by OMPL's parameter names, with
 //!   the time limit, termination conditions, objective, simplification and seed.
 //! - [`PlanOutcome`]: OMPL's exact status; an approximate solution is never a success.
-//! - [`scene`]: the planning scene on parry3d-f64 (robots from URDF, obstacles, held objects,
-//!   allowed-collision matrix) and [`scene::plan_joint_motion`], single-arm queries through it.
+//! - [`scene`]: the planning scene on parry3d-f64: an immutable, shared [`scene::World`]
+//!   (robots from URDF, obstacles, objects and grasps, allowed-collision matrix) seen in a
+//!   small [`scene::State`] value, and [`scene::plan_joint_motion`], single-arm queries
+//!   through it.
 //! - [`scene::plan_pose_motion`]: a tool-pose goal through IK, several collision-free IK
 //!   solutions tried as goals at once.
 //! - [`multi`]: several arms — prioritised planning with retreats of arms in the way, a
@@ -29,23 +31,34 @@
 //! roadmap while a second thread searches it.
 
 pub mod astar;
+mod bounds;
 mod config;
 mod error;
 mod ffi;
+mod goal;
 pub mod multi;
 mod outcome;
+mod param;
 mod planner;
+mod planning;
 mod registry;
 pub mod scene;
 pub mod synthetic;
 pub mod timing;
 
+pub use bounds::JointBounds;
 pub use config::{CostConvergence, Objective, ParamValue, PlannerConfig, Termination};
 pub use error::{MotionError, ShimStatus};
 pub use ffi::{LastValid, MotionCheck};
+pub use goal::{Goal, GoalDistance};
 pub use outcome::{Path, PlanOutcome, Solution, SolveStats};
-pub use planner::{Goal, GoalDistance, JointBounds, Planner};
+pub use planner::Planner;
 pub use registry::{
     ParamInfo, PlannerInfo, describe_all, describe_planner, ompl_version, planner_names,
     unsupported_planners,
 };
+
+/// The README's example, compiled and run as a doc test.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -4,123 +4,14 @@
 use std::time::{Duration, Instant};
 
 use crate::astar::{self, Lattice, LatticeGoal};
+use crate::bounds::JointBounds;
 use crate::config::{Objective, PlannerConfig};
 use crate::error::{MotionError, ShimStatus};
 use crate::ffi::{self, LastValid, MotionCheck, ShimFailure, SolveOptions};
+use crate::goal::Goal;
 use crate::outcome::{Path, PlanOutcome, Solution, SolveStats};
-use crate::registry::{self, ParamInfo};
-
-/// Per-joint bounds of the configuration space.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JointBounds {
-    lower: Vec<f64>,
-    upper: Vec<f64>,
-}
-
-impl JointBounds {
-    /// Bounds from lower and upper limits (same length, finite, `lower < upper`).
-    pub fn new(lower: Vec<f64>, upper: Vec<f64>) -> Result<Self, MotionError> {
-        if lower.len() != upper.len() {
-            return Err(MotionError::DimensionMismatch {
-                what: "upper bounds",
-                expected: lower.len(),
-                got: upper.len(),
-            });
-        }
-        if lower.is_empty() {
-            return Err(MotionError::InvalidConfig(
-                "the space needs at least one joint".into(),
-            ));
-        }
-        for (i, (l, u)) in lower.iter().zip(&upper).enumerate() {
-            if !l.is_finite() || !u.is_finite() {
-                return Err(MotionError::NonFinite {
-                    what: "joint bounds",
-                    index: i,
-                });
-            }
-            if l >= u {
-                return Err(MotionError::InvalidConfig(format!(
-                    "joint {i}: lower bound {l} is not below upper bound {u}"
-                )));
-            }
-        }
-        Ok(JointBounds { lower, upper })
-    }
-
-    /// Number of joints.
-    pub fn dim(&self) -> usize {
-        self.lower.len()
-    }
-
-    /// A joint vector drawn uniformly from the box, each joint in turn from `rng`.
-    ///
-    /// ```
-    /// use rand::SeedableRng;
-    /// let b = motion::JointBounds::new(vec![-1.0, 0.0], vec![1.0, 2.0]).unwrap();
-    /// let q = b.sample(&mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
-    /// assert!((-1.0..=1.0).contains(&q[0]) && (0.0..=2.0).contains(&q[1]));
-    /// ```
-    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec<f64> {
-        self.lower
-            .iter()
-            .zip(&self.upper)
-            .map(|(lo, hi)| rng.random_range(*lo..=*hi))
-            .collect()
-    }
-
-    /// The bounds of several parts (arms) one after another: the bounds of the concatenated
-    /// joint vector.
-    pub fn concat(parts: &[JointBounds]) -> Result<Self, MotionError> {
-        JointBounds::new(
-            parts.iter().flat_map(|b| b.lower.iter().copied()).collect(),
-            parts.iter().flat_map(|b| b.upper.iter().copied()).collect(),
-        )
-    }
-
-    /// Lower limits.
-    pub fn lower(&self) -> &[f64] {
-        &self.lower
-    }
-
-    /// Upper limits.
-    pub fn upper(&self) -> &[f64] {
-        &self.upper
-    }
-}
-
-/// Distance from a state to a goal region.
-pub type GoalDistance = Box<dyn Fn(&[f64]) -> f64 + Send + Sync>;
-
-/// A goal for [`Planner::set_goal`].
-pub enum Goal {
-    /// One goal state.
-    State(Vec<f64>),
-    /// Any of several goal states (e.g. several IK solutions of a tool pose).
-    States(Vec<Vec<f64>>),
-    /// A region given by a distance function: reached where `distance(q) <= threshold`.
-    /// OMPL cannot sample such a goal, so bidirectional planners (RRTConnect, ...) report
-    /// [`PlanOutcome::UnrecognizedGoal`].
-    Region {
-        /// Distance from a state to the region (NaN aborts the solve).
-        distance: GoalDistance,
-        /// Distance at which the region counts as reached.
-        threshold: f64,
-    },
-}
-
-impl std::fmt::Debug for Goal {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Goal::State(q) => f.debug_tuple("State").field(q).finish(),
-            Goal::States(q) => f.debug_tuple("States").field(q).finish(),
-            Goal::Region { threshold, .. } => f
-                .debug_struct("Region")
-                .field("threshold", threshold)
-                .finish_non_exhaustive(),
-        }
-    }
-}
+use crate::param::ParamInfo;
+use crate::registry;
 
 /// A planner chosen and tuned by a [`PlannerConfig`]: any OMPL geometric planner by its class
 /// name, or `AStarGrid`, the deterministic lattice A* (see the crate docs), which takes the

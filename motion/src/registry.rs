@@ -4,18 +4,7 @@ use serde::Serialize;
 use crate::astar;
 use crate::error::MotionError;
 use crate::ffi;
-
-/// One parameter of a planner, as OMPL's `ParamSet` reports it (for `AStarGrid`, its own table).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct ParamInfo {
-    /// OMPL's parameter name.
-    pub name: String,
-    /// Its value on a freshly constructed planner.
-    pub default: String,
-    /// OMPL's range suggestion (`"0.:1.:1."` style; may be empty); for `AStarGrid`, what a
-    /// valid value is, in words.
-    pub range: String,
-}
+pub use crate::param::ParamInfo;
 
 /// A planner and its parameters.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]

@@ -5,7 +5,7 @@ use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::sync::Arc;
 
-use motion::scene::{Geometry, Scene, plan_joint_motion};
+use motion::scene::{Geometry, World, plan_joint_motion};
 use motion::synthetic::segment_enters_box;
 use motion::{
     Goal, JointBounds, MotionCheck, MotionError, PlanOutcome, Planner, PlannerConfig, Termination,
@@ -758,18 +758,19 @@ fn the_scene_plans_a_planar_3_link_arm_with_astargrid() {
         env!("CARGO_MANIFEST_DIR"),
         "/../assets/robots/planar_3link.urdf"
     );
-    let mut scene = Scene::new();
-    scene
+    let mut world = World::new();
+    world
         .add_robot("arm", urdf, "base_link", "tool", Isometry3::identity())
         .unwrap();
     // A post at x = 0.45 m in front of the arm, where the stretched arm points.
-    scene
+    world
         .add_obstacle(
             "post",
             Geometry::cuboid(0.1, 0.1, 0.5),
             Isometry3::from_parts(Translation3::new(0.45, 0.0, 0.0), Default::default()),
         )
         .unwrap();
+    let scene = world.into_scene();
     let start = [-1.0, 0.3, 0.2];
     let goal = [1.0, -0.3, -0.2];
     assert!(matches!(

@@ -9,7 +9,7 @@ use motion::multi::{
     Mode, MotionKind, Move, PrioritisedOptions, SequenceFailure, check_sequence, compare_modes,
     panda_cell, plan_centralised, plan_prioritised,
 };
-use motion::scene::Scene;
+use motion::scene::{Scene, World};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 const PLANAR: &str = concat!(
@@ -22,11 +22,12 @@ const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda
 /// `a` at the origin pointing up (+y), `b` at x = 0.9 stretched towards `a` (its tip at x =
 /// 0.15).
 fn planar_pair() -> Scene {
-    let mut s = Scene::new();
-    s.add_robot("a", PLANAR, "base_link", "tool", Isometry3::identity())
+    let mut w = World::new();
+    w.add_robot("a", PLANAR, "base_link", "tool", Isometry3::identity())
         .unwrap();
     let b = Isometry3::new(Vector3::new(0.9, 0.0, 0.0), Vector3::z() * PI);
-    s.add_robot("b", PLANAR, "base_link", "tool", b).unwrap();
+    w.add_robot("b", PLANAR, "base_link", "tool", b).unwrap();
+    let mut s = w.into_scene();
     s.set_configuration("a", &[FRAC_PI_2, 0.0, 0.0]).unwrap();
     s.set_configuration("b", &[0.0, 0.0, 0.0]).unwrap();
     s
@@ -42,7 +43,7 @@ fn config(seed: u64) -> PlannerConfig {
 /// Replays the motions on a fresh copy of the scene at a quarter of its edge resolution.
 fn recheck(fresh: impl Fn() -> Scene, motions: &[motion::multi::PlannedMotion]) {
     let mut s = fresh();
-    let fine = s.edge_resolution() / 4.0;
+    let fine = s.world().edge_resolution() / 4.0;
     assert_eq!(check_sequence(&mut s, motions, fine).unwrap(), None);
 }
 
@@ -50,7 +51,7 @@ fn recheck(fresh: impl Fn() -> Scene, motions: &[motion::multi::PlannedMotion]) 
 fn an_idle_arm_on_the_movers_goal_retreats_first() {
     // a's goal, stretched along +x, runs through b's links.
     let goal = [0.0, 0.0, 0.0];
-    let mut scene = Arc::new(planar_pair());
+    let scene = planar_pair();
     assert!(!scene.is_valid("a", &goal).unwrap());
     assert!(scene.is_valid_ignoring("a", &goal, &["b"]).unwrap());
 
@@ -59,13 +60,8 @@ fn an_idle_arm_on_the_movers_goal_retreats_first() {
         retreats: false,
         ..PrioritisedOptions::default()
     };
-    let out = plan_prioritised(
-        &mut scene,
-        &[Move::joints("a", goal)],
-        &no_retreats,
-        &config(1),
-    )
-    .unwrap();
+    let out =
+        plan_prioritised(&scene, &[Move::joints("a", goal)], &no_retreats, &config(1)).unwrap();
     assert!(
         matches!(
             out.failure,
@@ -76,7 +72,7 @@ fn an_idle_arm_on_the_movers_goal_retreats_first() {
     assert!(out.motions.is_empty());
 
     let out = plan_prioritised(
-        &mut scene,
+        &scene,
         &[Move::joints("a", goal)],
         &PrioritisedOptions::default(),
         &config(1),
@@ -93,11 +89,12 @@ fn an_idle_arm_on_the_movers_goal_retreats_first() {
         [("b", MotionKind::Retreat), ("a", MotionKind::Motion)]
     );
     assert!(out.motions.iter().all(|m| m.request == 0));
-    // The scene follows the plan: a at its goal, b where it retreated to.
-    assert_eq!(scene.configuration("a").unwrap(), goal);
+    // The end state follows the plan: a at its goal, b where it retreated to.
+    let end = scene.with_state(out.end.clone()).unwrap();
+    assert_eq!(end.configuration("a").unwrap(), goal);
     let retreat = &out.motions[0].path;
     assert_eq!(
-        scene.configuration("b").unwrap(),
+        end.configuration("b").unwrap(),
         retreat.state(retreat.len() - 1)
     );
     recheck(planar_pair, &out.motions);
@@ -107,21 +104,16 @@ fn an_idle_arm_on_the_movers_goal_retreats_first() {
 fn centralised_and_prioritised_both_solve_a_two_arm_swap() {
     // a swings from +y to -y (past b's side), b from pointing at a to pointing +y.
     let goals = [vec![-FRAC_PI_2, 0.0, 0.0], vec![-FRAC_PI_2, 0.0, 0.0]];
-    let mut scene = Arc::new(planar_pair());
+    let scene = planar_pair();
     let moves = [
         Move::joints("a", goals[0].clone()),
         Move::joints("b", goals[1].clone()),
     ];
-    let out = plan_prioritised(
-        &mut scene,
-        &moves,
-        &PrioritisedOptions::default(),
-        &config(2),
-    )
-    .unwrap();
+    let out = plan_prioritised(&scene, &moves, &PrioritisedOptions::default(), &config(2)).unwrap();
     assert!(out.is_complete(), "{out:?}");
-    assert_eq!(scene.configuration("a").unwrap(), goals[0]);
-    assert_eq!(scene.configuration("b").unwrap(), goals[1]);
+    let end = scene.with_state(out.end.clone()).unwrap();
+    assert_eq!(end.configuration("a").unwrap(), goals[0]);
+    assert_eq!(end.configuration("b").unwrap(), goals[1]);
     recheck(planar_pair, &out.motions);
 
     let scene = Arc::new(planar_pair());
@@ -131,7 +123,7 @@ fn centralised_and_prioritised_both_solve_a_two_arm_swap() {
         .outcome
         .exact_path()
         .expect("a centralised path");
-    let fine = scene.edge_resolution() / 4.0;
+    let fine = scene.world().edge_resolution() / 4.0;
     for (a, b) in path.states().zip(path.states().skip(1)) {
         assert_eq!(
             scene
@@ -153,12 +145,12 @@ fn the_same_seed_gives_the_same_sequence() {
         Move::joints("b", [0.3, -0.4, 0.2]),
     ];
     let run = |seed: u64| {
-        let mut scene = Arc::new(planar_pair());
+        let scene = planar_pair();
         let options = PrioritisedOptions {
             seed,
             ..PrioritisedOptions::default()
         };
-        plan_prioritised(&mut scene, &moves, &options, &config(seed)).unwrap()
+        plan_prioritised(&scene, &moves, &options, &config(seed)).unwrap()
     };
     let first = run(5);
     assert!(first.is_complete(), "{first:?}");
@@ -168,20 +160,30 @@ fn the_same_seed_gives_the_same_sequence() {
 
 #[test]
 fn bad_input_is_an_error_before_anything_moves() {
-    let mut scene = Arc::new(planar_pair());
+    let scene = Arc::new(planar_pair());
     let o = PrioritisedOptions::default();
     let c = config(0);
-    assert!(plan_prioritised(&mut scene, &[Move::joints("c", [0.0; 3])], &o, &c).is_err());
-    assert!(plan_prioritised(&mut scene, &[Move::joints("a", [0.0; 2])], &o, &c).is_err());
+    assert!(plan_prioritised(&scene, &[Move::joints("c", [0.0; 3])], &o, &c).is_err());
+    assert!(plan_prioritised(&scene, &[Move::joints("a", [0.0; 2])], &o, &c).is_err());
     let moves = [
         Move::joints("a", [0.1, 0.0, 0.0]),
         Move::joints("b", [f64::NAN, 0.0, 0.0]),
     ];
-    assert!(plan_prioritised(&mut scene, &moves, &o, &c).is_err());
+    assert!(plan_prioritised(&scene, &moves, &o, &c).is_err());
     assert_eq!(scene.configuration("a").unwrap(), [FRAC_PI_2, 0.0, 0.0]);
-    // A shared scene cannot be planned in.
+    // A shared scene is planned from, not in: it stays where it was, the outcome's end
+    // state holds the goal.
     let other = Arc::clone(&scene);
-    assert!(plan_prioritised(&mut scene, &[Move::joints("a", [0.1, 0.0, 0.0])], &o, &c).is_err());
+    let out = plan_prioritised(&scene, &[Move::joints("a", [0.1, 0.0, 0.0])], &o, &c).unwrap();
+    assert!(out.is_complete(), "{out:?}");
+    for s in [&scene, &other] {
+        assert_eq!(s.configuration("a").unwrap(), [FRAC_PI_2, 0.0, 0.0]);
+        assert_eq!(s.configuration("b").unwrap(), [0.0, 0.0, 0.0]);
+    }
+    assert_eq!(
+        out.end.configuration(scene.world(), "a").unwrap(),
+        [0.1, 0.0, 0.0]
+    );
     drop(other);
     assert!(plan_centralised(&scene, &["a", "a"], &[vec![0.0; 3], vec![0.0; 3]], &c).is_err());
 }
@@ -197,7 +199,7 @@ fn panda_pair() -> Scene {
 
 #[test]
 fn a_panda_reaching_over_the_table_retreats_for_the_other_ones_tool_pose() {
-    let mut scene = Arc::new(panda_pair());
+    let scene = panda_pair();
     // arm0's tool pointing down where arm1's fingertips are, above the table.
     let hand = scene
         .link_pose("arm1", &REACH, "panda_hand_tcp")
@@ -218,7 +220,7 @@ fn a_panda_reaching_over_the_table_retreats_for_the_other_ones_tool_pose() {
     c.time_limit = 5.0;
     c.simplify = true;
     let out = plan_prioritised(
-        &mut scene,
+        &scene,
         &[Move::pose("arm0", target)],
         &PrioritisedOptions::default(),
         &c,
@@ -242,14 +244,14 @@ fn a_panda_reaching_over_the_table_retreats_for_the_other_ones_tool_pose() {
 
 #[test]
 fn compare_modes_reports_both_modes_on_the_same_queries() {
-    let mut scene = Arc::new(planar_pair());
+    let scene = planar_pair();
     let before: Vec<Vec<f64>> = ["a", "b"]
         .iter()
         .map(|r| scene.configuration(r).unwrap().to_vec())
         .collect();
     let mut c = config(0);
     c.time_limit = 0.5;
-    let reports = compare_modes(&mut scene, &["a", "b"], 3, 11, &c).unwrap();
+    let reports = compare_modes(&scene, &["a", "b"], 3, 11, &c).unwrap();
     assert_eq!(reports.len(), 2);
     assert_eq!(reports[0].mode, Mode::Prioritised);
     assert_eq!(reports[1].mode, Mode::Centralised);
@@ -313,19 +315,22 @@ fn two_pandas_exchanging_places_both_ways_rechecked_finely() {
     let mut c = config(8);
     c.time_limit = 5.0;
 
-    let mut scene = Arc::new(at_start());
+    let scene = at_start();
     let moves: Vec<Move> = ids
         .iter()
         .zip(&goal)
         .map(|(id, g)| Move::joints(*id, g.clone()))
         .collect();
-    let out = plan_prioritised(&mut scene, &moves, &PrioritisedOptions::default(), &c).unwrap();
+    let out = plan_prioritised(&scene, &moves, &PrioritisedOptions::default(), &c).unwrap();
     assert!(out.is_complete(), "{out:?}");
     // arm0's goal is where arm1's tool starts: arm1 has to make way first.
     assert!(out.retreats().count() >= 1, "{out:?}");
     recheck(at_start, &out.motions);
     for (id, g) in ids.iter().zip(&goal) {
-        assert_eq!(scene.configuration(id).unwrap(), g.as_slice());
+        assert_eq!(
+            out.end.configuration(scene.world(), id).unwrap(),
+            g.as_slice()
+        );
     }
 
     let scene = Arc::new(at_start());
@@ -335,7 +340,7 @@ fn two_pandas_exchanging_places_both_ways_rechecked_finely() {
         .outcome
         .exact_path()
         .expect("a centralised path");
-    let fine = scene.edge_resolution() / 4.0;
+    let fine = scene.world().edge_resolution() / 4.0;
     for (a, b) in path.states().zip(path.states().skip(1)) {
         assert_eq!(
             scene.check_motion_together(&ids, a, b, fine).unwrap(),
@@ -352,12 +357,12 @@ fn an_idle_arm_across_the_movers_only_way_retreats_first() {
     // a swings from +y to -y; its joints cannot wrap, so it must pass +x, where b lies
     // stretched towards it. a's goal itself is free.
     let goal = [-FRAC_PI_2, 0.0, 0.0];
-    let mut scene = Arc::new(planar_pair());
+    let scene = planar_pair();
     assert!(scene.is_valid("a", &goal).unwrap());
     let mut c = config(3);
     c.time_limit = 0.5;
     let out = plan_prioritised(
-        &mut scene,
+        &scene,
         &[Move::joints("a", goal)],
         &PrioritisedOptions::default(),
         &c,
@@ -569,7 +574,7 @@ fn the_centralised_planner_searches_the_compound_space_of_the_arms() {
     let c = config(1);
     let planner = motion::multi::centralised_planner(&scene, &["arm0", "arm1"], &c).unwrap();
     assert_eq!(planner.parts(), &[7, 7]);
-    let bounds = scene.joint_bounds("arm0").unwrap();
+    let bounds = scene.world().joint_bounds("arm0").unwrap();
     assert_eq!(&planner.bounds().lower()[7..], bounds.lower());
     assert_eq!(&planner.bounds().upper()[..7], bounds.upper());
     // Both arms move their first joint by 0.3 rad: 0.3 + 0.3 in the compound space, where one

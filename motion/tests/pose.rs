@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use motion::PlannerConfig;
 use motion::scene::{
-    Body, Geometry, PoseGoalOptions, PoseOutcome, Scene, plan_pose_motion, pose_goals,
+    Body, Geometry, PoseGoalOptions, PoseOutcome, Scene, World, plan_pose_motion, pose_goals,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
@@ -14,7 +14,7 @@ const TCP: &str = "panda_hand_tcp";
 
 /// A Panda on a base turned and shifted in the world, a table in front of it (top at z = 0).
 fn scene() -> Scene {
-    let mut s = Scene::new();
+    let mut s = World::new();
     let base = Isometry3::from_parts(
         Translation3::new(0.2, -0.1, 0.0),
         UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3),
@@ -24,7 +24,7 @@ fn scene() -> Scene {
     let table = base * Isometry3::translation(0.6, 0.0, -0.025);
     s.add_obstacle("table", Geometry::cuboid(0.6, 1.2, 0.05), table)
         .unwrap();
-    s
+    s.into_scene()
 }
 
 /// Tool pointing down at `(x, y, z)` in the robot's frame, as a world pose.
@@ -46,7 +46,7 @@ fn config() -> PlannerConfig {
 
 /// Every edge of the path is valid at a quarter of the planner's resolution.
 fn recheck(s: &Scene, path: &motion::Path) {
-    let fine = s.edge_resolution() / 4.0;
+    let fine = s.world().edge_resolution() / 4.0;
     for (i, (a, b)) in path.states().zip(path.states().skip(1)).enumerate() {
         assert_eq!(
             s.check_motion("panda", a, b, fine).unwrap(),

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use motion::MotionCheck;
 use motion::PlannerConfig;
-use motion::scene::{Body, Geometry, Scene, SceneError, plan_joint_motion};
+use motion::scene::{Body, Geometry, Scene, SceneError, World, plan_joint_motion};
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use proptest::prelude::*;
 
@@ -21,9 +21,9 @@ const READY: [f64; 7] = [
     FRAC_PI_4,
 ];
 
-fn panda_scene() -> Scene {
-    let mut s = Scene::new();
-    s.add_robot(
+fn panda_world() -> World {
+    let mut w = World::new();
+    w.add_robot(
         "panda",
         PANDA,
         "panda_link0",
@@ -31,7 +31,19 @@ fn panda_scene() -> Scene {
         Isometry3::identity(),
     )
     .unwrap();
-    s
+    w
+}
+
+fn panda_scene() -> Scene {
+    panda_world().into_scene()
+}
+
+/// The scene's world changed by `edit` (obstacles, the matrix, settings: nothing a state
+/// holds), seen in the scene's state.
+fn edited(s: &Scene, edit: impl FnOnce(&mut World)) -> Scene {
+    let mut w = World::clone(s.world());
+    edit(&mut w);
+    Scene::new(Arc::new(w), s.state().clone()).unwrap()
 }
 
 fn with_q1(q1: f64) -> [f64; 7] {
@@ -62,13 +74,14 @@ fn ready_pose_is_free_and_zero_folds_the_hand_onto_the_forearm() {
 
 #[test]
 fn folding_into_the_table_collides_and_names_the_pair() {
-    let mut s = panda_scene();
-    s.add_obstacle(
+    let mut w = panda_world();
+    w.add_obstacle(
         "table",
         Geometry::cuboid(0.7, 1.0, 0.05),
         Isometry3::translation(0.65, 0.0, -0.025),
     )
     .unwrap();
+    let s = w.into_scene();
     assert!(s.is_valid("panda", &READY).unwrap());
     let down = [0.0, 1.7, 0.0, -0.1, 0.0, 1.5, 0.0];
     assert!(!s.is_valid("panda", &down).unwrap());
@@ -80,11 +93,15 @@ fn folding_into_the_table_collides_and_names_the_pair() {
     );
     assert_eq!(s.distance("panda", &down).unwrap().unwrap().distance, 0.0);
     // A user entry removes the pair from checking; forbidding it brings it back.
-    s.allow_collision(&link("panda_hand"), &table).unwrap();
+    let s = edited(&s, |w| {
+        w.allow_collision(&link("panda_hand"), &table).unwrap()
+    });
     let pairs = s.colliding_pairs("panda", &down).unwrap();
     assert!(!pairs.contains(&(link("panda_hand"), table.clone())));
     assert!(pairs.contains(&(link("panda_leftfinger"), table.clone())));
-    s.forbid_collision(&link("panda_hand"), &table).unwrap();
+    let s = edited(&s, |w| {
+        w.forbid_collision(&link("panda_hand"), &table).unwrap()
+    });
     assert!(
         s.colliding_pairs("panda", &down)
             .unwrap()
@@ -94,16 +111,18 @@ fn folding_into_the_table_collides_and_names_the_pair() {
 
 #[test]
 fn a_box_where_fk_puts_the_hand_invalidates_the_configuration() {
-    let mut s = panda_scene();
+    let s = panda_scene();
     let q = with_q1(0.4);
     assert!(s.is_valid("panda", &q).unwrap());
     let hand = s.link_pose("panda", &q, "panda_hand").unwrap();
-    s.add_obstacle(
-        "box",
-        Geometry::cuboid(0.05, 0.05, 0.05),
-        Isometry3::from_parts(hand.translation, Default::default()),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "box",
+            Geometry::cuboid(0.05, 0.05, 0.05),
+            Isometry3::from_parts(hand.translation, Default::default()),
+        )
+        .unwrap();
+    });
     assert!(!s.is_valid("panda", &q).unwrap());
     let pairs = s.colliding_pairs("panda", &q).unwrap();
     assert!(pairs.contains(&(link("panda_hand"), Body::Obstacle("box".into()))));
@@ -113,15 +132,17 @@ fn a_box_where_fk_puts_the_hand_invalidates_the_configuration() {
 
 #[test]
 fn distance_decreases_as_the_hand_approaches_a_box() {
-    let mut s = panda_scene();
+    let s = panda_scene();
     let goal = with_q1(0.8);
     let hand = s.link_pose("panda", &goal, "panda_hand").unwrap();
-    s.add_obstacle(
-        "box",
-        Geometry::cuboid(0.06, 0.06, 0.06),
-        Isometry3::from_parts(hand.translation, Default::default()),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "box",
+            Geometry::cuboid(0.06, 0.06, 0.06),
+            Isometry3::from_parts(hand.translation, Default::default()),
+        )
+        .unwrap();
+    });
     let mut last = f64::INFINITY;
     for k in 0..=6 {
         let q = with_q1(-0.4 + 0.1 * f64::from(k));
@@ -136,39 +157,42 @@ fn distance_decreases_as_the_hand_approaches_a_box() {
 
 #[test]
 fn safety_margin_turns_a_near_miss_into_a_collision() {
-    let mut s = panda_scene();
+    let s = panda_scene();
     let q = READY;
     let hand = s.link_pose("panda", &q, "panda_hand").unwrap();
-    s.add_obstacle(
-        "box",
-        Geometry::cuboid(0.05, 0.05, 0.05),
-        Isometry3::translation(
-            hand.translation.x,
-            hand.translation.y + 0.3,
-            hand.translation.z,
-        ),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "box",
+            Geometry::cuboid(0.05, 0.05, 0.05),
+            Isometry3::translation(
+                hand.translation.x,
+                hand.translation.y + 0.3,
+                hand.translation.z,
+            ),
+        )
+        .unwrap();
+    });
     let d = s.distance("panda", &q).unwrap().unwrap().distance;
     assert!(d > 0.0 && d < 0.3, "{d}");
     assert!(s.is_valid("panda", &q).unwrap());
-    s.set_safety_margin(d + 0.01).unwrap();
+    let s = edited(&s, |w| w.set_safety_margin(d + 0.01).unwrap());
     assert!(!s.is_valid("panda", &q).unwrap());
-    s.set_safety_margin(d - 0.01).unwrap();
+    let s = edited(&s, |w| w.set_safety_margin(d - 0.01).unwrap());
     assert!(s.is_valid("panda", &q).unwrap());
-    assert!(s.set_safety_margin(f64::NAN).is_err());
+    assert!(World::clone(s.world()).set_safety_margin(f64::NAN).is_err());
 }
 
 #[test]
 fn an_attached_box_collides_with_a_shelf_but_not_with_the_holding_hand() {
-    let mut s = panda_scene();
     let q = READY;
-    s.set_configuration("panda", &q).unwrap();
-    let hand = s.link_pose("panda", &q, "panda_hand").unwrap();
+    let hand = panda_scene().link_pose("panda", &q, "panda_hand").unwrap();
     // A 20 cm bar centred at the TCP, between the closed fingers, sticking out below them.
     let grasp = hand * Translation3::new(0.0, 0.0, 0.1034);
-    s.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), grasp)
+    let mut w = panda_world();
+    w.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), grasp)
         .unwrap();
+    let mut s = w.into_scene();
+    s.set_configuration("panda", &q).unwrap();
     assert!(
         !s.is_valid("panda", &q).unwrap(),
         "free, the bar overlaps the fingers"
@@ -181,12 +205,14 @@ fn an_attached_box_collides_with_a_shelf_but_not_with_the_holding_hand() {
     );
     // A shelf plate 19 cm out along the hand's z: beyond the fingertips (11.3 cm), within the
     // bar's reach (20.3 cm).
-    s.add_obstacle(
-        "shelf",
-        Geometry::cuboid(0.3, 0.3, 0.02),
-        hand * Translation3::new(0.0, 0.0, 0.19),
-    )
-    .unwrap();
+    let mut s = edited(&s, |w| {
+        w.add_obstacle(
+            "shelf",
+            Geometry::cuboid(0.3, 0.3, 0.02),
+            hand * Translation3::new(0.0, 0.0, 0.19),
+        )
+        .unwrap();
+    });
     assert!(!s.is_valid("panda", &q).unwrap());
     let pairs = s.colliding_pairs("panda", &q).unwrap();
     assert_eq!(
@@ -222,8 +248,8 @@ fn default_acm_allows_adjacent_and_rigidly_joined_links() {
 #[test]
 fn never_colliding_pairs_are_deterministic_and_shrink_with_more_samples() {
     let s = panda_scene();
-    let a = s.never_colliding_pairs("panda", 500, 7).unwrap();
-    let b = s.never_colliding_pairs("panda", 500, 7).unwrap();
+    let a = s.world().never_colliding_pairs("panda", 500, 7).unwrap();
+    let b = s.world().never_colliding_pairs("panda", 500, 7).unwrap();
     assert_eq!(a, b);
     assert!(!a.is_empty());
     // The base never reaches the elbow.
@@ -235,33 +261,36 @@ fn never_colliding_pairs_are_deterministic_and_shrink_with_more_samples() {
         assert!(!s.is_collision_allowed(&link(x), &link(y)).unwrap());
     }
     // The first 500 samples of 2000 are the same 500: more samples can only remove pairs.
-    let more = s.never_colliding_pairs("panda", 2000, 7).unwrap();
+    let more = s.world().never_colliding_pairs("panda", 2000, 7).unwrap();
     assert!(more.iter().all(|p| a.contains(p)));
     // A pair seen colliding at q = 0 (hand against link 5) is never reported.
     assert!(!more.contains(&("panda_hand".into(), "panda_link5".into())));
     // Allowing the found pairs never makes a valid state invalid.
-    let mut allowed = panda_scene();
+    let mut allowed = panda_world();
     for (x, y) in &more {
         allowed.allow_collision(&link(x), &link(y)).unwrap();
     }
+    let allowed = allowed.into_scene();
     assert!(allowed.is_valid("panda", &READY).unwrap());
     assert!(matches!(
-        s.never_colliding_pairs("panda", 0, 1),
+        s.world().never_colliding_pairs("panda", 0, 1),
         Err(SceneError::InvalidArgument(_))
     ));
 }
 
 #[test]
 fn check_motion_stops_before_a_thin_wall() {
-    let mut s = panda_scene();
+    let s = panda_scene();
     let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
     // A 5 mm plate across the hand's circle about the base, at q1 = 0.
-    s.add_obstacle(
-        "wall",
-        Geometry::cuboid(0.04, 0.005, 0.04),
-        Isometry3::from_parts(hand.translation, Default::default()),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "wall",
+            Geometry::cuboid(0.04, 0.005, 0.04),
+            Isometry3::from_parts(hand.translation, Default::default()),
+        )
+        .unwrap();
+    });
     let (a, b) = (with_q1(-0.6), with_q1(0.6));
     assert!(s.is_valid("panda", &a).unwrap() && s.is_valid("panda", &b).unwrap());
     let res = 0.01;
@@ -298,14 +327,16 @@ fn check_motion_stops_before_a_thin_wall() {
 
 #[test]
 fn a_certified_edge_check_catches_the_thin_wall_a_coarse_discrete_check_misses() {
-    let mut s = panda_scene();
+    let s = panda_scene();
     let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
-    s.add_obstacle(
-        "wall",
-        Geometry::cuboid(0.04, 0.005, 0.04),
-        Isometry3::from_parts(hand.translation, Default::default()),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "wall",
+            Geometry::cuboid(0.04, 0.005, 0.04),
+            Isometry3::from_parts(hand.translation, Default::default()),
+        )
+        .unwrap();
+    });
     let (a, b) = (with_q1(-1.2), with_q1(1.2));
     // States 0.8 rad apart (q1 = -0.4, 0.4, 1.2) step over the 5 mm plate ...
     assert_eq!(
@@ -334,13 +365,17 @@ fn a_certified_edge_check_catches_the_thin_wall_a_coarse_discrete_check_misses()
         MotionCheck::Valid
     );
     assert!(s.check_motion_certified("panda", &a, &b, 0.0).is_err());
-    assert!(s.set_edge_tolerance(Some(f64::NAN)).is_err());
+    assert!(
+        World::clone(s.world())
+            .set_edge_tolerance(Some(f64::NAN))
+            .is_err()
+    );
 }
 
 #[test]
 fn two_pandas_facing_each_other_collide_through_the_other_arm() {
-    let mut s = Scene::new();
-    s.add_robot(
+    let mut w = World::new();
+    w.add_robot(
         "left",
         PANDA,
         "panda_link0",
@@ -348,7 +383,7 @@ fn two_pandas_facing_each_other_collide_through_the_other_arm() {
         Isometry3::identity(),
     )
     .unwrap();
-    s.add_robot(
+    w.add_robot(
         "right",
         PANDA,
         "panda_link0",
@@ -356,6 +391,7 @@ fn two_pandas_facing_each_other_collide_through_the_other_arm() {
         Isometry3::new(Vector3::new(1.3, 0.0, 0.0), Vector3::new(0.0, 0.0, PI)),
     )
     .unwrap();
+    let mut s = w.into_scene();
     let reach = [0.0, 1.2, 0.0, -0.5, 0.0, 1.5, 0.0];
     let back = [0.0, -0.5, 0.0, -2.5, 0.0, 2.0, 0.0];
     s.set_configuration("right", &back).unwrap();
@@ -397,15 +433,17 @@ fn an_obj_mesh_obstacle_around_the_hand_collides_and_a_bad_file_is_named() {
         text.push_str(&format!("f {f}\n"));
     }
     std::fs::write(&obj, text).unwrap();
-    let mut s = panda_scene();
+    let s = panda_scene();
     let q = with_q1(0.4);
     let hand = s.link_pose("panda", &q, "panda_hand").unwrap();
-    s.add_obstacle(
-        "cube",
-        Geometry::from_obj_file(&obj).unwrap(),
-        Isometry3::from_parts(hand.translation, Default::default()),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "cube",
+            Geometry::from_obj_file(&obj).unwrap(),
+            Isometry3::from_parts(hand.translation, Default::default()),
+        )
+        .unwrap();
+    });
     assert!(!s.is_valid("panda", &q).unwrap());
     assert!(s.is_valid("panda", &with_q1(-0.5)).unwrap());
     let bad = dir.join("scene_test_bad.obj");
@@ -417,7 +455,8 @@ fn an_obj_mesh_obstacle_around_the_hand_collides_and_a_bad_file_is_named() {
 
 #[test]
 fn bad_input_is_a_typed_error() {
-    let mut s = panda_scene();
+    let mut w = panda_world();
+    let s = Scene::initial(Arc::new(w.clone()));
     assert!(matches!(
         s.is_valid("nope", &READY),
         Err(SceneError::UnknownRobot { .. })
@@ -440,16 +479,16 @@ fn bad_input_is_a_typed_error() {
         s.link_pose("panda", &READY, "gripper"),
         Err(SceneError::UnknownLink { .. })
     ));
-    let err = s
+    let err = w
         .add_robot("p2", "/no/such/robot.urdf", "a", "b", Isometry3::identity())
         .unwrap_err();
     assert!(err.to_string().contains("/no/such/robot.urdf"), "{err}");
     assert!(matches!(
-        s.add_robot("p3", PANDA, "panda_link0", "gripper", Isometry3::identity()),
+        w.add_robot("p3", PANDA, "panda_link0", "gripper", Isometry3::identity()),
         Err(SceneError::Kinematics { .. })
     ));
     assert!(matches!(
-        s.add_robot(
+        w.add_robot(
             "panda",
             PANDA,
             "panda_link0",
@@ -463,7 +502,7 @@ fn bad_input_is_a_typed_error() {
         <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
         <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
     let model = urdf_rs::read_from_string(mesh).unwrap();
-    let err = s
+    let err = w
         .add_robot_from_model("m", &model, "a", "b", Isometry3::identity())
         .unwrap_err();
     assert!(
@@ -474,14 +513,16 @@ fn bad_input_is_a_typed_error() {
 
 #[test]
 fn planned_panda_motion_around_a_box_is_valid_when_rechecked_densely() {
-    let mut s = panda_scene();
+    let s = panda_scene();
     let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
-    s.add_obstacle(
-        "box",
-        Geometry::cuboid(0.15, 0.15, 0.15),
-        Isometry3::from_parts(hand.translation, Default::default()),
-    )
-    .unwrap();
+    let s = edited(&s, |w| {
+        w.add_obstacle(
+            "box",
+            Geometry::cuboid(0.15, 0.15, 0.15),
+            Isometry3::from_parts(hand.translation, Default::default()),
+        )
+        .unwrap();
+    });
     let (start, goal) = (with_q1(-1.0), with_q1(1.0));
     assert!(matches!(
         s.check_motion("panda", &start, &goal, 0.01).unwrap(),
@@ -524,8 +565,10 @@ fn planned_panda_motion_around_a_box_is_valid_when_rechecked_densely() {
 fn with_an_edge_tolerance_every_planned_edge_is_certified() {
     // A coarse discrete resolution lets paths clip the thin plates between two checked states;
     // with a tolerance the scene certifies (repairs, or re-plans) every returned path.
-    let mut s = panda_scene();
-    let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
+    let hand = panda_scene()
+        .link_pose("panda", &READY, "panda_hand")
+        .unwrap();
+    let mut s = panda_world();
     for (i, dz) in [-0.1, 0.0, 0.1].iter().enumerate() {
         s.add_obstacle(
             &format!("plate{i}"),
@@ -540,7 +583,7 @@ fn with_an_edge_tolerance_every_planned_edge_is_certified() {
     }
     s.set_edge_resolution(0.3).unwrap();
     s.set_edge_tolerance(Some(0.02)).unwrap();
-    let scene = Arc::new(s);
+    let scene = Arc::new(s.into_scene());
     let (start, goal) = (with_q1(-1.2), with_q1(1.2));
     let mut solved = 0;
     for seed in 0..10 {
@@ -581,7 +624,7 @@ fn tetra_surface(size: f64) -> Geometry {
     }
 }
 
-fn random_obstacles(s: &mut Scene, specs: &[(f64, f64, f64, f64, u8)]) {
+fn random_obstacles(s: &mut World, specs: &[(f64, f64, f64, f64, u8)]) {
     for (i, &(x, y, z, size, kind)) in specs.iter().enumerate() {
         let g = match kind {
             0 => Geometry::Sphere { radius: size / 2.0 },
@@ -610,21 +653,21 @@ proptest! {
         held in any::<bool>(),
         other_arm in proptest::option::of(proptest::collection::vec(-1.0f64..1.0, 7)),
     ) {
-        let mut s = panda_scene();
-        random_obstacles(&mut s, &specs);
+        // The world first (everything the old scene added, in the same order), then the
+        // state: the bar attached at READY, the other arm at its random configuration.
+        let mut w = panda_world();
+        random_obstacles(&mut w, &specs);
         if held {
             // A bar held in the hand, and a free box near the base.
-            s.set_configuration("panda", &READY).unwrap();
-            let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
-            s.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), hand * Translation3::new(0.0, 0.0, 0.1))
+            let hand = panda_scene().link_pose("panda", &READY, "panda_hand").unwrap();
+            w.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), hand * Translation3::new(0.0, 0.0, 0.1))
                 .unwrap();
-            s.attach_object("bar", "panda", "panda_hand").unwrap();
-            s.add_object("crate", Geometry::cuboid(0.2, 0.2, 0.2), Isometry3::translation(0.4, 0.3, 0.1))
+            w.add_object("crate", Geometry::cuboid(0.2, 0.2, 0.2), Isometry3::translation(0.4, 0.3, 0.1))
                 .unwrap();
         }
-        if let Some(t) = other_arm {
+        if other_arm.is_some() {
             // A second Panda facing the first, at a random configuration.
-            s.add_robot(
+            w.add_robot(
                 "other",
                 PANDA,
                 "panda_link0",
@@ -632,20 +675,27 @@ proptest! {
                 Isometry3::new(Vector3::new(1.1, 0.0, 0.0), Vector3::new(0.0, 0.0, PI)),
             )
             .unwrap();
-            let b = s.joint_bounds("other").unwrap();
+        }
+        // Random user entries in the allowed-collision matrix.
+        let links = w.link_names("panda").unwrap();
+        for (a, b) in allow {
+            w.allow_collision(&link(&links[a % links.len()]), &link(&links[b % links.len()]))
+                .unwrap();
+        }
+        w.set_safety_margin(margin).unwrap();
+        let mut s = w.into_scene();
+        if held {
+            s.set_configuration("panda", &READY).unwrap();
+            s.attach_object("bar", "panda", "panda_hand").unwrap();
+        }
+        if let Some(t) = other_arm {
+            let b = s.world().joint_bounds("other").unwrap();
             let q: Vec<f64> = t.iter().enumerate().map(|(i, t)| {
                 b.lower()[i] + (t + 1.0) / 2.0 * (b.upper()[i] - b.lower()[i])
             }).collect();
             s.set_configuration("other", &q).unwrap();
         }
-        // Random user entries in the allowed-collision matrix.
-        let links = s.link_names("panda").unwrap();
-        for (a, b) in allow {
-            s.allow_collision(&link(&links[a % links.len()]), &link(&links[b % links.len()]))
-                .unwrap();
-        }
-        s.set_safety_margin(margin).unwrap();
-        let bounds = s.joint_bounds("panda").unwrap();
+        let bounds = s.world().joint_bounds("panda").unwrap();
         // Map [-1, 1] onto each joint's bounds.
         let q: Vec<f64> = q.iter().enumerate().map(|(i, t)| {
             let (lo, hi) = (bounds.lower()[i], bounds.upper()[i]);
@@ -666,17 +716,20 @@ proptest! {
         held in any::<bool>(),
         tol in 0.005f64..0.1,
     ) {
-        let mut s = panda_scene();
-        random_obstacles(&mut s, &specs);
+        let mut w = panda_world();
+        random_obstacles(&mut w, &specs);
         if held {
-            let hand = s.link_pose("panda", &READY, "panda_hand").unwrap();
-            s.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), hand * Translation3::new(0.0, 0.0, 0.1))
+            let hand = panda_scene().link_pose("panda", &READY, "panda_hand").unwrap();
+            w.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), hand * Translation3::new(0.0, 0.0, 0.1))
                 .unwrap();
+        }
+        w.set_safety_margin(margin).unwrap();
+        let mut s = w.into_scene();
+        if held {
             s.set_configuration("panda", &READY).unwrap();
             s.attach_object("bar", "panda", "panda_hand").unwrap();
         }
-        s.set_safety_margin(margin).unwrap();
-        let bounds = s.joint_bounds("panda").unwrap();
+        let bounds = s.world().joint_bounds("panda").unwrap();
         let a: Vec<f64> = q.iter().enumerate().map(|(i, t)| {
             let (lo, hi) = (bounds.lower()[i], bounds.upper()[i]);
             lo + (t + 1.0) / 2.0 * (hi - lo)

@@ -381,7 +381,7 @@ proptest! {
 #[test]
 fn a_planned_path_timed_with_the_urdf_limits_stays_collision_free() {
     use motion::PlannerConfig;
-    use motion::scene::{Geometry, Scene, plan_joint_motion};
+    use motion::scene::{Geometry, World, plan_joint_motion};
     use nalgebra::{Isometry3, Translation3};
     use std::sync::Arc;
 
@@ -389,18 +389,18 @@ fn a_planned_path_timed_with_the_urdf_limits_stays_collision_free() {
         env!("CARGO_MANIFEST_DIR"),
         "/../assets/robots/planar_3link.urdf"
     );
-    let mut scene = Scene::new();
-    scene
+    let mut world = World::new();
+    world
         .add_robot("arm", urdf, "base_link", "tool", Isometry3::identity())
         .unwrap();
-    scene
+    world
         .add_obstacle(
             "post",
             Geometry::cuboid(0.1, 0.1, 0.5),
             Isometry3::from_parts(Translation3::new(0.45, 0.0, 0.0), Default::default()),
         )
         .unwrap();
-    let scene = Arc::new(scene);
+    let scene = Arc::new(world.into_scene());
     let mut config = PlannerConfig::new("AStarGrid").param("step", 0.2);
     config.simplify = true;
     let s = plan_joint_motion(
@@ -412,7 +412,7 @@ fn a_planned_path_timed_with_the_urdf_limits_stays_collision_free() {
     )
     .unwrap();
     let path = s.outcome.exact_path().expect("an exact path");
-    let chain = scene.chain("arm").unwrap();
+    let chain = scene.world().chain("arm").unwrap();
     let limits = TimingLimits::from_chain(chain, Acceleration::Uniform(2.0), None).unwrap();
     let traj = Trajectory::from_path(path, &limits, 1.0).unwrap();
     assert_eq!(traj.segment_durations().len(), path.len() - 1);

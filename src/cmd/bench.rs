@@ -102,7 +102,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 /// Seeded random valid joint vectors of `robot`.
 fn random_valid(scene: &Scene, robot: &str, rng: &mut ChaCha8Rng) -> anyhow::Result<Vec<f64>> {
-    let bounds = scene.joint_bounds(robot)?;
+    let bounds = scene.world().joint_bounds(robot)?;
     for _ in 0..100_000 {
         let q = bounds.sample(rng);
         if scene.is_valid(robot, &q)? {
@@ -155,7 +155,7 @@ fn queries(scenario: &Scenario, scene: &Scene, seed: u64) -> anyhow::Result<Vec<
 
 /// Validity checks per second of single random configurations of `robot` (VAMP's measure).
 fn checks_per_second(scene: &Scene, robot: &str, n: usize, seed: u64) -> anyhow::Result<f64> {
-    let bounds = scene.joint_bounds(robot)?;
+    let bounds = scene.world().joint_bounds(robot)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let states: Vec<Vec<f64>> = (0..n.max(1)).map(|_| bounds.sample(&mut rng)).collect();
     let t = Instant::now();
@@ -234,14 +234,14 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
             bail!("--queries-in: '{other}' is not one of shared, exchange, anywhere, scenario")
         }
     };
-    let mut scene = Arc::new(scenario.build_scene()?);
+    let scene = scenario.build_scene()?;
     let ids: Vec<&str> = scenario.robots[..arms]
         .iter()
         .map(|r| r.id.as_str())
         .collect();
     let mut config = scenario.planner.clone();
     if let Some(p) = args.planners.first() {
-        let dof = scene.dof(ids[0])?;
+        let dof = scene.world().dof(ids[0])?;
         retarget(&mut config, p, dof)?;
     }
     if let Some(t) = args.time_limit {
@@ -249,13 +249,13 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
     }
     config.seed = args.seed;
     let reports = match space {
-        Some(space) => compare_modes_in(&mut scene, &ids, args.queries, args.seed, space, &config),
+        Some(space) => compare_modes_in(&scene, &ids, args.queries, args.seed, space, &config),
         None => {
             let sets = scenario_queries(&scenario, &ids)?;
             let qs: Vec<MultiQuery> = (0..args.queries)
                 .map(|i| sets[i % sets.len()].clone())
                 .collect();
-            compare_modes_on(&mut scene, &ids, &qs, &config)
+            compare_modes_on(&scene, &ids, &qs, &config)
         }
     }
     .with_context(|| format!("{file}: --arms {arms}"))?;
@@ -307,12 +307,12 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
     } else {
         args.planners.clone()
     };
-    let fine = (scene.edge_resolution() / 4.0).min(FINE_RECHECK);
+    let fine = (scene.world().edge_resolution() / 4.0).min(FINE_RECHECK);
     let checks_per_s = checks_per_second(&scene, &queries[0].robot, args.checks, args.seed)?;
     let mut out = std::io::stdout().lock();
     for name in &planners {
         let mut config: PlannerConfig = scenario.planner.clone();
-        retarget(&mut config, name, scene.dof(&queries[0].robot)?)?;
+        retarget(&mut config, name, scene.world().dof(&queries[0].robot)?)?;
         if let Some(t) = args.time_limit {
             config.time_limit = t;
         }

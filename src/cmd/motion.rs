@@ -89,6 +89,7 @@ pub fn run(args: &MotionArgs) -> CmdResult {
     let scene = Arc::new(scenario.build_scene()?);
     let robot = args.robot.as_str();
     let dof = scene
+        .world()
         .dof(robot)
         .with_context(|| format!("{file}: --robot"))?;
     let start = match &args.from {
@@ -174,7 +175,7 @@ pub fn run(args: &MotionArgs) -> CmdResult {
         _ => bail!("give either --to or --to-pose"),
     };
     let planning_ms = began.elapsed().as_secs_f64() * 1e3;
-    let chain = scene.chain(robot)?;
+    let chain = scene.world().chain(robot)?;
     let limits = TimingLimits::from_chain(
         chain,
         Acceleration::Uniform(args.acceleration),

@@ -73,8 +73,8 @@ time_limit = 0.5
     assert_eq!(s.events.len(), 1);
     assert_eq!(s.planner.name, "RRTstar");
     let scene = s.build_scene().unwrap();
-    assert_eq!(scene.obstacle_count(), 2);
-    assert_eq!(scene.safety_margin(), 0.01);
+    assert_eq!(scene.world().obstacle_count(), 2);
+    assert_eq!(scene.world().safety_margin(), 0.01);
     assert!(
         scene
             .is_collision_allowed(

@@ -4,11 +4,20 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::error::SceneError;
+use super::placed::Frame;
 use super::query::pair_collides;
 use super::robot::Posed;
-use super::{Body, Key, Scene, ordered};
+use super::{Body, Key, Scene, World, ordered};
 
 impl Scene {
+    /// Whether the pair `a`, `b` is excluded from checking: the allowed-collision matrix, and
+    /// held objects and the links they may touch.
+    pub fn is_collision_allowed(&self, a: &Body, b: &Body) -> Result<bool, SceneError> {
+        Ok(self.allowed(self.key(a)?, self.key(b)?))
+    }
+}
+
+impl World {
     /// Allows the pair `a`, `b` to collide: it is no longer checked.
     pub fn allow_collision(&mut self, a: &Body, b: &Body) -> Result<(), SceneError> {
         let (ka, kb) = (self.key(a)?, self.key(b)?);
@@ -25,16 +34,16 @@ impl Scene {
         Ok(())
     }
 
-    /// Whether the allowed-collision matrix excludes the pair `a`, `b` (held objects and the
-    /// links they may touch count as excluded).
+    /// Whether the allowed-collision matrix excludes the pair `a`, `b`.
     pub fn is_collision_allowed(&self, a: &Body, b: &Body) -> Result<bool, SceneError> {
-        Ok(self.allowed(self.key(a)?, self.key(b)?))
+        let (ka, kb) = (self.key(a)?, self.key(b)?);
+        Ok(ka == kb || self.acm.contains(&ordered(ka, kb)))
     }
 
     /// Link pairs of robot `robot` that the matrix does not exclude and that never overlap in `samples` random configurations drawn uniformly
-    /// within the joint bounds ([`Scene::joint_bounds`]) from a generator seeded with `seed`.
+    /// within the joint bounds ([`World::joint_bounds`]) from a generator seeded with `seed`.
     /// Only links with collision shapes are paired; the environment is ignored. The pairs are
-    /// sorted by name; pass them to [`Scene::allow_collision`] to skip them in queries. The
+    /// sorted by name; pass them to [`World::allow_collision`] to skip them in queries. The
     /// same seed gives the same pairs.
     pub fn never_colliding_pairs(
         &self,
@@ -56,7 +65,8 @@ impl Scene {
         let mut candidates: Vec<(usize, usize)> = Vec::new();
         for (i, &a) in with_shapes.iter().enumerate() {
             for &b in &with_shapes[i + 1..] {
-                if !self.allowed(Key::Link(ru, a as u32), Key::Link(ru, b as u32)) {
+                let (ka, kb) = (Key::Link(ru, a as u32), Key::Link(ru, b as u32));
+                if ka != kb && !self.acm.contains(&ordered(ka, kb)) {
                     candidates.push((a, b));
                 }
             }
@@ -71,7 +81,7 @@ impl Scene {
             for (v, (lo, hi)) in q.iter_mut().zip(&rb.bounds) {
                 *v = rng.random_range(*lo..=*hi);
             }
-            rb.pose(&q, &mut posed);
+            rb.pose(&Frame::identity(), &q, &mut posed);
             candidates.retain(|&(a, b)| {
                 !rb.shapes.iter().zip(&posed.shapes).any(|(sa, pa)| {
                     sa.link == a

@@ -1,6 +1,7 @@
 //! Continuous validity along a joint-space edge: discrete (states at a resolution in radians)
 //! or certified (every configuration of the edge proven free, within a tolerance in metres).
 use super::error::{SceneError, check_joint_vector};
+use super::placed::Frame;
 use super::query::{Inflation, Pass, count_pass, with_posed};
 use super::robot::{Posed, Robot, Twist};
 use super::{Key, Scene, check_resolution};
@@ -40,11 +41,53 @@ fn first_bad(
     None
 }
 
+/// The discrete check of the straight edge `a -> b` (one robot's or a composite joint
+/// space): cut into `n` equal steps so that no coordinate moves more than `resolution` per
+/// step, every state after `a` tested with `valid` (`a` itself is taken as valid, as OMPL's
+/// motion validators do), the end state first and then coarse to fine, so a blocked edge is
+/// usually rejected after a few tests. On rejection `last_valid` is the fraction of the last
+/// valid step before the first invalid state found: with [`LastValid::Wanted`] the earliest
+/// one (the edge up to it is valid); with [`LastValid::NotWanted`] the walk stops at the
+/// first it meets, which need not be the earliest.
+pub(crate) fn walk_edge(
+    a: &[f64],
+    b: &[f64],
+    resolution: f64,
+    last_valid: LastValid,
+    mut valid: impl FnMut(&[f64]) -> bool,
+) -> MotionCheck {
+    let span = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (y - x).abs())
+        .fold(0.0_f64, f64::max);
+    // At least one step; a huge span is capped so a bad input cannot loop for ever.
+    let steps = ((span / resolution).ceil() as usize).clamp(1, 1 << 24);
+    let mut q = vec![0.0; a.len()];
+    let bad = |i: usize| {
+        if i == steps {
+            q.copy_from_slice(b);
+        } else {
+            let t = i as f64 / steps as f64;
+            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
+                *v = x + t * (y - x);
+            }
+        }
+        !valid(&q)
+    };
+    match first_bad(steps, last_valid, bad) {
+        None => MotionCheck::Valid,
+        Some(i) => MotionCheck::Invalid {
+            last_valid: (i - 1) as f64 / steps as f64,
+        },
+    }
+}
+
 impl Scene {
     /// The index of robot `robot`, once the edge `a -> b` has its joint count and is finite.
     fn edge_robot(&self, robot: &str, a: &[f64], b: &[f64]) -> Result<usize, SceneError> {
         let r = self.robot_index(robot)?;
-        let dof = self.robots[r].dof();
+        let dof = self.world.robots[r].dof();
         check_joint_vector(robot, "a", a, dof)?;
         check_joint_vector(robot, "b", b, dof)?;
         Ok(r)
@@ -83,30 +126,7 @@ impl Scene {
         resolution: f64,
         last_valid: LastValid,
     ) -> MotionCheck {
-        let span = a
-            .iter()
-            .zip(b)
-            .map(|(x, y)| (y - x).abs())
-            .fold(0.0_f64, f64::max);
-        // At least one step; a huge span is capped so a bad input cannot loop for ever.
-        let steps = ((span / resolution).ceil() as usize).clamp(1, 1 << 24);
-        let mut q = vec![0.0; a.len()];
-        let bad = |i: usize| {
-            let t = i as f64 / steps as f64;
-            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
-                *v = x + t * (y - x);
-            }
-            if i == steps {
-                q.copy_from_slice(b);
-            }
-            !self.is_valid_index(r, &q)
-        };
-        match first_bad(steps, last_valid, bad) {
-            None => MotionCheck::Valid,
-            Some(i) => MotionCheck::Invalid {
-                last_valid: (i - 1) as f64 / steps as f64,
-            },
-        }
+        walk_edge(a, b, resolution, last_valid, |q| self.is_valid_index(r, q))
     }
 
     /// Proves the straight joint-space edge `a -> b` of robot `robot` collision-free, or
@@ -149,11 +169,11 @@ impl Scene {
         b: &[f64],
         tolerance: f64,
     ) -> MotionCheck {
-        let robot = &self.robots[r];
+        let robot = &*self.world.robots[r];
         if !robot.within_limits(a) || !robot.within_limits(b) {
             return MotionCheck::Invalid { last_valid: 0.0 };
         }
-        let mut sweep = Sweep::new(robot, a, b, tolerance);
+        let mut sweep = Sweep::new(robot, &self.bases[r], a, b, tolerance);
         let mut scratch = Vec::new();
         // The edge is proven free up to `end`; `last` is the previous stretch's middle, whose
         // speeds bound the next one's.
@@ -258,6 +278,8 @@ impl Scene {
 /// buffers its stretches reuse.
 struct Sweep<'a> {
     robot: &'a Robot,
+    /// The robot's base.
+    base: &'a Frame,
     a: &'a [f64],
     /// `b - a`: the joints' rates per unit of the edge parameter.
     rate: Vec<f64>,
@@ -342,7 +364,7 @@ impl Speeds {
 }
 
 impl<'a> Sweep<'a> {
-    fn new(robot: &'a Robot, a: &'a [f64], b: &[f64], tolerance: f64) -> Self {
+    fn new(robot: &'a Robot, base: &'a Frame, a: &'a [f64], b: &[f64], tolerance: f64) -> Self {
         let rate: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
         let delta: Vec<f64> = rate.iter().map(|d| d.abs()).collect();
         let whole: Vec<f64> = robot
@@ -371,6 +393,7 @@ impl<'a> Sweep<'a> {
         };
         Sweep {
             robot,
+            base,
             a,
             rate,
             tolerance,
@@ -424,10 +447,10 @@ impl<'a> Sweep<'a> {
             *v = x + t * d;
         }
         count_pass();
-        let (robot, q, rate) = (self.robot, &self.q, &self.rate);
+        let (robot, base, q, rate) = (self.robot, self.base, &self.q, &self.rate);
         let (twists, speeds) = (&mut self.twists, &mut self.speeds);
         with_posed(|posed| {
-            robot.pose_frames(q, posed);
+            robot.pose_frames(base, q, posed);
             robot.twists(&posed.frames, rate, twists);
             let count = spans.map_or(robot.link_spans.len(), <[usize]>::len);
             for i in 0..count {
@@ -479,7 +502,7 @@ mod tests {
     /// The certified check refining every pair of a failing stretch (the plain algorithm):
     /// the pair-by-pair refinement must decide every edge the same way.
     fn certified_reference(scene: &Scene, r: usize, a: &[f64], b: &[f64], tol: f64) -> bool {
-        let robot = &scene.robots[r];
+        let robot = &scene.world.robots[r];
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| (y - x).abs()).collect();
         let whole: Vec<f64> = robot
             .shape_reach
@@ -517,24 +540,25 @@ mod tests {
 
     #[test]
     fn refining_only_the_failing_pairs_decides_edges_as_refining_all_of_them() {
-        let mut scene = crate::scene::lone_panda();
+        let mut world = crate::scene::lone_panda_world();
         // A cage of spheres and a shelf board, as in the benchmark scenes.
         for (i, (x, y, z)) in [(0.55, 0.0, 0.25), (0.0, 0.55, 0.8), (-0.35, -0.35, 0.25)]
             .into_iter()
             .enumerate()
         {
             let pose = Isometry3::translation(x, y, z);
-            scene
+            world
                 .add_obstacle(&format!("s{i}"), Geometry::Sphere { radius: 0.2 }, pose)
                 .unwrap();
         }
         let board = Isometry3::translation(0.55, -0.35, 0.8);
-        scene
+        world
             .add_obstacle("board", Geometry::cuboid(0.5, 0.5, 0.04), board)
             .unwrap();
+        let scene = world.into_scene();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let r = 0;
-        let bounds = scene.robots[r].bounds.clone();
+        let bounds = scene.world.robots[r].bounds.clone();
         let sample = |rng: &mut rand_chacha::ChaCha8Rng| -> Vec<f64> {
             bounds
                 .iter()
@@ -588,7 +612,8 @@ mod tests {
             // Edges up to 1.5 rad per joint, stretches up to a fifth of them.
             let b: Vec<f64> = a.iter().map(|x| x + rng.random_range(-1.5..1.5)).collect();
             let (c, h) = (rng.random_range(0.0..1.0), rng.random_range(0.0..0.2));
-            let mut sweep = Sweep::new(robot, &a, &b, 0.02);
+            let base = Frame::identity();
+            let mut sweep = Sweep::new(robot, &base, &a, &b, 0.02);
             let sweeps: Vec<f64> = sweep.at(c, |_, speeds| {
                 (0..robot.shapes.len())
                     .map(|s| speeds.sweep(s, h))
@@ -596,7 +621,7 @@ mod tests {
             });
             let at =
                 |t: f64| -> Vec<f64> { a.iter().zip(&b).map(|(x, y)| x + t * (y - x)).collect() };
-            robot.frames(&at(c), &mut fc);
+            robot.frames(&Frame::identity(), &at(c), &mut fc);
             for (s, shape) in robot.shapes.iter().enumerate() {
                 let ([p0, p1], radius) = shape.core;
                 let u: f64 = rng.random_range(0.0..=1.0);
@@ -610,7 +635,7 @@ mod tests {
                 let here = fc[shape.frame].apply(&local);
                 for i in 0..=200 {
                     let t = c - h + 2.0 * h * i as f64 / 200.0;
-                    robot.frames(&at(t), &mut ft);
+                    robot.frames(&Frame::identity(), &at(t), &mut ft);
                     let moved = (ft[shape.frame].apply(&local) - here).norm();
                     assert!(
                         moved <= sweeps[s] + 1e-12,
@@ -631,7 +656,7 @@ mod tests {
     #[test]
     fn speed_sweeps_bound_every_point_of_every_shape() {
         let panda = crate::scene::lone_panda();
-        speed_sweeps_hold(&panda.robots[0], 5);
+        speed_sweeps_hold(&panda.world.robots[0], 5);
         // A prismatic torso and a revolute arm.
         let movo = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/movo.urdf");
         let robot = Robot::from_urdf_file(
@@ -639,7 +664,6 @@ mod tests {
             std::path::Path::new(movo),
             "base_link",
             "right_ee_link",
-            Isometry3::identity(),
         )
         .unwrap();
         assert!(robot.dof() == 8, "{} joints", robot.dof());

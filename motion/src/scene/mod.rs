@@ -1,11 +1,17 @@
-//! The planning scene: robots, obstacles, movable and attached objects, the allowed-collision
-//! matrix and a safety margin, with collision, distance and edge queries on parry3d-f64.
+//! The planning scene: a [`World`] (robots from URDF, obstacles, object shapes and grasps,
+//! the allowed-collision matrix, a safety margin, edge-checking settings; immutable and shared)
+//! seen in a [`State`] (each robot's joints and base, each object's pose or holder; a small
+//! value), with collision, distance and edge queries on parry3d-f64.
 //!
-//! - [`Scene`]: add robots ([`Scene::add_robot`]), obstacles ([`Scene::add_obstacle`]) and
-//!   objects ([`Scene::add_object`], [`Scene::attach_object`]); query one robot at a joint state
-//!   with [`Scene::is_valid`], [`Scene::distance`], [`Scene::colliding_pairs`] and one edge with
-//!   [`Scene::check_motion`]. The other robots stand at their current configurations
-//!   ([`Scene::set_configuration`]).
+//! - [`World`]: add robots ([`World::add_robot`]), obstacles ([`World::add_obstacle`]),
+//!   objects and grasps ([`World::add_object`], [`World::add_grasp`]); then share it in an
+//!   `Arc`.
+//! - [`State`]: where everything is ([`World::initial_state`], [`State::set_configuration`],
+//!   [`State::attach`], ...).
+//! - [`Scene`]: a world in a state ([`Scene::new`]); query one robot at a joint state with
+//!   [`Scene::is_valid`], [`Scene::distance`], [`Scene::colliding_pairs`] and one edge with
+//!   [`Scene::check_motion`], the other robots standing where the state puts them; several
+//!   robots posed together with [`Scene::is_valid_together`].
 //! - [`plan_joint_motion`]: one arm, one joint goal, any OMPL planner, the scene as validity
 //!   and whole-edge motion checker.
 //! - [`Geometry`], [`Body`], [`Proximity`], [`SceneError`].
@@ -24,39 +30,41 @@ mod acm;
 mod edge;
 mod error;
 mod geometry;
+mod group;
 mod mesh;
-mod multi;
 mod placed;
 mod plan;
 use placed::Placed;
 mod pose;
 mod query;
 mod robot;
+mod state;
+mod world;
 
-use hashbrown::HashSet;
 use std::fmt;
-use std::path::Path;
+use std::sync::Arc;
 
 use nalgebra::Isometry3;
 use parry3d_f64::bounding_volume::Aabb;
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::shape::SharedShape;
 
 pub use error::SceneError;
 pub use geometry::Geometry;
 pub use plan::plan_joint_motion;
-pub(crate) use plan::{CERTIFY_ATTEMPTS, attempt_config, plan_goal};
 pub use pose::{
     CollidingGoal, PoseGoalOptions, PoseGoals, PoseOutcome, PosePlan, plan_pose_motion, pose_goals,
 };
 pub use query::{Proximity, collision_checks_on_this_thread};
 
-pub(crate) use multi::check_edge;
+pub(crate) use edge::walk_edge;
+pub(crate) use error::check_joint_vector;
 pub(crate) use pose::ik_goals;
 
-use crate::planner::JointBounds;
-use error::check_joint_vector;
-use robot::Robot;
+use placed::Frame;
+use robot::Posed;
+use state::Placement;
+pub use state::State;
+pub use world::World;
 
 /// A body of the scene, by name: what [`Scene::colliding_pairs`] and [`Scene::distance`]
 /// report, and what [`Scene::allow_collision`] takes.
@@ -107,14 +115,6 @@ fn ordered(a: Key, b: Key) -> (Key, Key) {
     if a <= b { (a, b) } else { (b, a) }
 }
 
-#[derive(Debug)]
-struct Obstacle {
-    id: String,
-    shape: SharedShape,
-    placed: Placed,
-    aabb: Aabb,
-}
-
 #[derive(Debug, Clone)]
 struct Attachment {
     robot: usize,
@@ -126,9 +126,9 @@ struct Attachment {
     touch: Vec<usize>,
 }
 
-#[derive(Debug)]
+/// An object as a scene sees it in its state.
+#[derive(Debug, Clone)]
 struct Object {
-    id: String,
     shape: SharedShape,
     /// The parry shape's pose in the object's frame.
     inner: Isometry3<f64>,
@@ -142,224 +142,214 @@ struct Object {
 /// Default edge-checking resolution of [`plan_joint_motion`], in radians per joint.
 pub const DEFAULT_EDGE_RESOLUTION: f64 = 0.02;
 
-/// Robots, obstacles and objects, with the queries a motion planner needs.
+/// A [`World`] seen in a [`State`]: the queries a motion planner needs — validity, distance,
+/// colliding pairs, edge checks — for one robot at a time (the others standing where the
+/// state puts them) or several posed together.
 ///
-/// `Scene` is `Send + Sync`: queries take `&self`, so one scene behind an `Arc` serves every
-/// planner thread. Changes (`add_*`, `set_configuration`, `attach_object`, ...) take `&mut self`.
+/// A scene owns its state and shares its world (`Arc`), with the other robots' shapes and the
+/// objects posed once when it is made, so a query poses only the robot asked about. It is
+/// `Send + Sync`: queries take `&self`, so one scene behind an `Arc` serves every planner
+/// thread. Making one is cheap (a state copy and posing each robot once): planning many arms
+/// over time makes scenes from states, it never copies or mutates a world. The state-changing
+/// methods (`set_configuration`, `attach_object`, ...) take `&mut self` and change only this
+/// scene.
 ///
 /// ```
-/// use motion::scene::{Geometry, Scene};
+/// use motion::scene::{Geometry, World};
 /// use nalgebra::Isometry3;
 ///
 /// let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
-/// let mut scene = Scene::new();
-/// scene.add_robot("panda", urdf, "panda_link0", "panda_link8", Isometry3::identity())?;
+/// let mut world = World::new();
+/// world.add_robot("panda", urdf, "panda_link0", "panda_link8", Isometry3::identity())?;
 /// // A table in front of the base, its top at z = 0.
 /// let table = Isometry3::translation(0.65, 0.0, -0.025);
-/// scene.add_obstacle("table", Geometry::cuboid(0.7, 1.0, 0.05), table)?;
+/// world.add_obstacle("table", Geometry::cuboid(0.7, 1.0, 0.05), table)?;
+/// let scene = world.into_scene();
 /// assert!(scene.is_valid("panda", &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0])?);
 /// // Shoulder pitched down, arm stretched: the hand hits the table.
 /// assert!(!scene.is_valid("panda", &[0.0, 1.7, 0.0, -0.1, 0.0, 1.5, 0.0])?);
 /// # Ok::<(), motion::scene::SceneError>(())
 /// ```
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Scene {
-    robots: Vec<Robot>,
-    obstacles: Vec<Obstacle>,
-    bvh: Bvh,
+    world: Arc<World>,
+    state: State,
+    /// Per robot: its base as a matrix frame.
+    bases: Vec<Frame>,
+    /// Per robot: its shapes posed in the state.
+    posed: Vec<Posed>,
+    /// Per object: where the state puts it.
     objects: Vec<Object>,
-    acm: HashSet<(Key, Key)>,
-    margin: f64,
-    edge_resolution: f64,
-    edge_tolerance: Option<f64>,
-}
-
-impl Default for Scene {
-    fn default() -> Self {
-        Self::new()
-    }
 }
 
 impl Scene {
-    /// An empty scene with no safety margin and [`DEFAULT_EDGE_RESOLUTION`].
-    pub fn new() -> Self {
-        Scene {
-            robots: Vec::new(),
-            obstacles: Vec::new(),
-            bvh: Bvh::new(),
+    /// The world `world` in state `state`. Errors when the state does not fit the world (a
+    /// state of another world: other robot or object counts, joint counts) or holds NaN.
+    pub fn new(world: Arc<World>, state: State) -> Result<Scene, SceneError> {
+        state.check(&world)?;
+        let mut scene = Scene {
+            world,
+            state,
+            bases: Vec::new(),
+            posed: Vec::new(),
             objects: Vec::new(),
-            acm: HashSet::new(),
-            margin: 0.0,
-            edge_resolution: DEFAULT_EDGE_RESOLUTION,
-            edge_tolerance: None,
-        }
+        };
+        scene.refresh_all();
+        Ok(scene)
     }
 
-    // ----- robots -----
+    /// The world in its initial state ([`World::initial_state`]).
+    pub fn initial(world: Arc<World>) -> Scene {
+        let state = world.initial_state();
+        Scene::new(world, state).expect("a world's initial state fits it")
+    }
 
-    /// Adds robot `id`: the chain of `urdf` from link `base` to link `tip`, standing at
-    /// `base_pose` in the world, at joint values 0 (clamped into the limits). Its collision
-    /// bodies are the base link, the chain's links, links attached to them by fixed joints
-    /// and every link below the tip (hand, fingers; movable joints there are held at 0).
-    /// Adjacent links are allowed to collide (see [`Scene::allow_collision`]).
-    pub fn add_robot(
-        &mut self,
-        id: &str,
-        urdf: impl AsRef<Path>,
-        base: &str,
-        tip: &str,
-        base_pose: Isometry3<f64>,
-    ) -> Result<(), SceneError> {
-        self.check_new_robot(id)?;
-        let robot = Robot::from_urdf_file(id, urdf.as_ref(), base, tip, base_pose)?;
-        self.push_robot(robot);
+    /// The same world in another state (see [`Scene::new`]).
+    pub fn with_state(&self, state: State) -> Result<Scene, SceneError> {
+        Scene::new(Arc::clone(&self.world), state)
+    }
+
+    /// The world.
+    pub fn world(&self) -> &Arc<World> {
+        &self.world
+    }
+
+    /// The state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The state, by value.
+    pub fn into_state(self) -> State {
+        self.state
+    }
+
+    /// Replaces the state (see [`Scene::new`]).
+    pub fn set_state(&mut self, state: State) -> Result<(), SceneError> {
+        state.check(&self.world)?;
+        self.state = state;
+        self.refresh_all();
         Ok(())
     }
 
-    /// Adds a robot from a parsed URDF model (see [`Scene::add_robot`]).
-    pub fn add_robot_from_model(
-        &mut self,
-        id: &str,
-        model: &urdf_rs::Robot,
-        base: &str,
-        tip: &str,
-        base_pose: Isometry3<f64>,
-    ) -> Result<(), SceneError> {
-        self.check_new_robot(id)?;
-        let robot = Robot::from_urdf_robot(id, model, base, tip, base_pose)?;
-        self.push_robot(robot);
-        Ok(())
-    }
-
-    fn check_new_robot(&self, id: &str) -> Result<(), SceneError> {
-        if self.robots.iter().any(|r| r.id == id) {
-            return Err(SceneError::DuplicateId {
-                kind: "robot",
-                id: id.to_owned(),
-            });
+    fn refresh_all(&mut self) {
+        let w = &self.world;
+        self.bases = self.state.bases.iter().map(Frame::from_isometry).collect();
+        self.posed.resize_with(w.robots.len(), Posed::default);
+        for r in 0..w.robots.len() {
+            let mut posed = std::mem::take(&mut self.posed[r]);
+            w.robots[r].pose(&self.bases[r], &self.state.q[r], &mut posed);
+            self.posed[r] = posed;
         }
-        Ok(())
-    }
-
-    fn push_robot(&mut self, robot: Robot) {
-        let r = self.robots.len() as u32;
-        for (a, b) in robot.default_allowed_pairs() {
-            self.acm
-                .insert(ordered(Key::Link(r, a as u32), Key::Link(r, b as u32)));
+        self.objects = w
+            .objects
+            .iter()
+            .map(|m| Object {
+                shape: m.shape.clone(),
+                inner: m.inner,
+                pose: m.start,
+                attached: None,
+                world: (Placed::new(m.shape.as_ref(), &m.start), Aabb::new_invalid()),
+            })
+            .collect();
+        for o in 0..self.objects.len() {
+            self.refresh_object(o);
         }
-        self.robots.push(robot);
-        self.refresh_self_pairs();
     }
 
-    /// Recomputes every robot's self-collision pair list from the matrix.
-    pub(crate) fn refresh_self_pairs(&mut self) {
-        for r in 0..self.robots.len() {
-            let rb = &self.robots[r];
-            let mut by_links: std::collections::BTreeMap<(u32, u32), Vec<(u32, u32)>> =
-                Default::default();
-            for (i, a) in rb.shapes.iter().enumerate() {
-                for (j, b) in rb.shapes.iter().enumerate().skip(i + 1) {
-                    let (ka, kb) = (
-                        Key::Link(r as u32, a.link as u32),
-                        Key::Link(r as u32, b.link as u32),
-                    );
-                    if ka != kb && !self.acm.contains(&ordered(ka, kb)) {
-                        by_links
-                            .entry((a.link as u32, b.link as u32))
-                            .or_default()
-                            .push((i as u32, j as u32));
-                    }
-                }
+    /// Re-poses robot `r` from the state, and the objects it holds.
+    fn refresh_robot(&mut self, r: usize) {
+        let mut posed = std::mem::take(&mut self.posed[r]);
+        self.world.robots[r].pose(&self.bases[r], &self.state.q[r], &mut posed);
+        self.posed[r] = posed;
+        for o in 0..self.objects.len() {
+            if self.objects[o]
+                .attached
+                .as_ref()
+                .is_some_and(|a| a.robot == r)
+            {
+                self.refresh_object(o);
             }
-            let pairs = by_links
-                .into_iter()
-                .map(|((a, b), shapes)| robot::SelfPair { a, b, shapes })
-                .collect();
-            self.robots[r].self_pairs = pairs;
         }
+    }
+
+    /// Places object `o` from the state.
+    fn refresh_object(&mut self, o: usize) {
+        let (pose, attached) = match &self.state.objects[o] {
+            Placement::Free(p) => (*p, None),
+            Placement::Held { robot, link, grasp } => {
+                let (r, l) = (*robot, *link);
+                let rb = &self.world.robots[r];
+                let mut touch: Vec<usize> = (0..rb.links.len())
+                    .filter(|&k| rb.links[k].group == rb.links[l].group)
+                    .collect();
+                touch.extend(&rb.neighbours[l]);
+                touch.push(l);
+                touch.sort_unstable();
+                touch.dedup();
+                let pose = rb.link_pose(&self.posed[r].frames, l) * grasp;
+                let a = Attachment {
+                    robot: r,
+                    link: l,
+                    grasp: *grasp,
+                    touch,
+                };
+                (pose, Some(a))
+            }
+        };
+        let obj = &mut self.objects[o];
+        let world = pose * obj.inner;
+        obj.world = (
+            Placed::new(obj.shape.as_ref(), &world),
+            obj.shape.compute_aabb(&world),
+        );
+        obj.pose = pose;
+        obj.attached = attached;
     }
 
     pub(crate) fn robot_index(&self, id: &str) -> Result<usize, SceneError> {
-        self.robots
-            .iter()
-            .position(|r| r.id == id)
-            .ok_or_else(|| SceneError::UnknownRobot {
-                id: id.to_owned(),
-                known: self.robots.iter().map(|r| r.id.clone()).collect(),
-            })
+        self.world.robot_index(id)
     }
 
-    /// The ids of the robots, in the order they were added.
-    pub fn robot_ids(&self) -> impl ExactSizeIterator<Item = &str> {
-        self.robots.iter().map(|r| r.id.as_str())
-    }
-
-    /// The robot's kinematic chain (for IK and Jacobians).
-    pub fn chain(&self, robot: &str) -> Result<&kinematics::Chain, SceneError> {
-        Ok(&self.robots[self.robot_index(robot)?].chain)
-    }
-
-    /// The robot's number of joints.
-    pub fn dof(&self, robot: &str) -> Result<usize, SceneError> {
-        Ok(self.robots[self.robot_index(robot)?].dof())
-    }
-
-    /// The robot's links that the scene knows (base, chain, attached and below-tip links).
-    pub fn link_names(&self, robot: &str) -> Result<Vec<String>, SceneError> {
-        let r = &self.robots[self.robot_index(robot)?];
-        Ok(r.links.iter().map(|l| l.name.clone()).collect())
-    }
-
-    /// The planner's bounds for the robot: the URDF limits, with continuous joints bounded to
-    /// `[-pi, pi]` (a path then never wraps around; a goal given outside that range must be
-    /// normalised by the caller).
-    pub fn joint_bounds(&self, robot: &str) -> Result<JointBounds, SceneError> {
-        let r = &self.robots[self.robot_index(robot)?];
-        let (lo, hi) = r.bounds.iter().copied().unzip();
-        Ok(JointBounds::new(lo, hi)?)
-    }
-
-    /// The robot's current configuration (where other robots see it).
+    /// The robot's configuration in the state (where other robots see it).
     pub fn configuration(&self, robot: &str) -> Result<&[f64], SceneError> {
-        Ok(&self.robots[self.robot_index(robot)?].q)
+        Ok(&self.state.q[self.robot_index(robot)?])
     }
 
     /// Moves a robot to `q` (where queries of other robots see it); objects it holds move along.
     pub fn set_configuration(&mut self, robot: &str, q: &[f64]) -> Result<(), SceneError> {
         let r = self.robot_index(robot)?;
-        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
-        self.robots[r].set_configuration(q.to_vec());
-        self.update_attached(r);
+        self.state.set_configuration(&self.world, robot, q)?;
+        self.refresh_robot(r);
         Ok(())
     }
 
-    /// The robot's base pose in the world.
+    /// The robot's base pose in the state.
     pub fn base_pose(&self, robot: &str) -> Result<Isometry3<f64>, SceneError> {
-        Ok(self.robots[self.robot_index(robot)?].base_pose)
+        Ok(self.state.bases[self.robot_index(robot)?])
     }
 
     /// Moves a robot's base (a mobile base); objects it holds move along.
     pub fn set_base_pose(&mut self, robot: &str, pose: Isometry3<f64>) -> Result<(), SceneError> {
         let r = self.robot_index(robot)?;
-        self.robots[r].base_pose = pose;
-        self.robots[r].base_frame = placed::Frame::from_isometry(&pose);
-        let q = self.robots[r].q.clone();
-        self.robots[r].set_configuration(q);
-        self.update_attached(r);
+        self.state.set_base_pose(&self.world, robot, pose)?;
+        self.bases[r] = Frame::from_isometry(&pose);
+        self.refresh_robot(r);
         Ok(())
     }
 
-    /// World poses of the robot's links at `q`, in [`Scene::link_names`] order.
+    /// World poses of the robot's links at `q` (its base where the state puts it), in
+    /// [`World::link_names`] order.
     pub fn link_poses(
         &self,
         robot: &str,
         q: &[f64],
     ) -> Result<Vec<(String, Isometry3<f64>)>, SceneError> {
         let ri = self.robot_index(robot)?;
-        let r = &self.robots[ri];
+        let r = &self.world.robots[ri];
         check_joint_vector(robot, "q", q, r.dof())?;
         let mut frames = Vec::new();
-        r.frames(q, &mut frames);
+        r.frames(&self.bases[ri], q, &mut frames);
         Ok((0..r.links.len())
             .map(|l| (r.links[l].name.clone(), r.link_pose(&frames, l)))
             .collect())
@@ -373,257 +363,79 @@ impl Scene {
         link: &str,
     ) -> Result<Isometry3<f64>, SceneError> {
         let ri = self.robot_index(robot)?;
-        let r = &self.robots[ri];
+        let r = &self.world.robots[ri];
         let l = r.link_index(link)?;
         check_joint_vector(robot, "q", q, r.dof())?;
         let mut frames = Vec::new();
-        r.frames(q, &mut frames);
+        r.frames(&self.bases[ri], q, &mut frames);
         Ok(r.link_pose(&frames, l))
     }
 
-    // ----- obstacles and objects -----
-
-    /// Adds a static obstacle at `pose`.
-    pub fn add_obstacle(
-        &mut self,
-        id: &str,
-        geometry: Geometry,
-        pose: Isometry3<f64>,
-    ) -> Result<(), SceneError> {
-        if self.obstacles.iter().any(|o| o.id == id) {
-            return Err(SceneError::DuplicateId {
-                kind: "obstacle",
-                id: id.to_owned(),
-            });
-        }
-        check_pose("obstacle pose", &pose)?;
-        let (shape, inner) = geometry.to_parry()?;
-        let pose = pose * inner;
-        let aabb = shape.compute_aabb(&pose);
-        self.obstacles.push(Obstacle {
-            id: id.to_owned(),
-            placed: Placed::new(shape.as_ref(), &pose),
-            shape,
-            aabb,
-        });
-        let leaves: Vec<Aabb> = self.obstacles.iter().map(|o| o.aabb).collect();
-        self.bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &leaves);
-        Ok(())
-    }
-
-    /// Number of static obstacles.
-    pub fn obstacle_count(&self) -> usize {
-        self.obstacles.len()
-    }
-
-    /// Adds a movable object at `pose` (free, not held).
-    pub fn add_object(
-        &mut self,
-        id: &str,
-        geometry: Geometry,
-        pose: Isometry3<f64>,
-    ) -> Result<(), SceneError> {
-        if self.objects.iter().any(|o| o.id == id) {
-            return Err(SceneError::DuplicateId {
-                kind: "object",
-                id: id.to_owned(),
-            });
-        }
-        check_pose("object pose", &pose)?;
-        let (shape, inner) = geometry.to_parry()?;
-        let world_pose = pose * inner;
-        let aabb = shape.compute_aabb(&world_pose);
-        let placed = Placed::new(shape.as_ref(), &world_pose);
-        self.objects.push(Object {
-            id: id.to_owned(),
-            shape,
-            inner,
-            pose,
-            attached: None,
-            world: (placed, aabb),
-        });
-        Ok(())
-    }
-
-    fn object_index(&self, id: &str) -> Result<usize, SceneError> {
-        self.objects
-            .iter()
-            .position(|o| o.id == id)
-            .ok_or_else(|| SceneError::UnknownBody {
-                kind: "object",
-                id: id.to_owned(),
-            })
-    }
+    // ----- objects -----
 
     /// The object's world pose (where it is held, if attached).
     pub fn object_pose(&self, id: &str) -> Result<Isometry3<f64>, SceneError> {
-        Ok(self.objects[self.object_index(id)?].pose)
+        Ok(self.objects[self.world.object_index(id)?].pose)
     }
 
     /// Moves a free object. An attached object is moved by its robot: this is an error.
     pub fn set_object_pose(&mut self, id: &str, pose: Isometry3<f64>) -> Result<(), SceneError> {
-        let o = self.object_index(id)?;
-        check_pose("object pose", &pose)?;
-        if self.objects[o].attached.is_some() {
-            return Err(SceneError::InvalidArgument(format!(
-                "object '{id}' is attached to a robot; detach it first"
-            )));
-        }
-        self.objects[o].pose = pose;
-        self.update_object(o);
+        let o = self.world.object_index(id)?;
+        self.state.set_object_pose(&self.world, id, pose)?;
+        self.refresh_object(o);
         Ok(())
     }
 
-    /// Attaches an object to a robot link where both are now (the robot at its current
-    /// configuration, [`Scene::set_configuration`]): from here on it moves with the link
-    /// and is checked against everything except the holding link, the links rigidly joined to
-    /// it and its URDF parent and children (fingers, flange).
+    /// Attaches an object to a robot link where both are now (the robot at its
+    /// configuration in the state): from here on it moves with the link and is checked
+    /// against everything except the holding link, the links rigidly joined to it and its
+    /// URDF parent and children (fingers, flange).
     pub fn attach_object(&mut self, id: &str, robot: &str, link: &str) -> Result<(), SceneError> {
-        let o = self.object_index(id)?;
+        let o = self.world.object_index(id)?;
         let r = self.robot_index(robot)?;
-        let rb = &self.robots[r];
-        let l = rb.link_index(link)?;
-        let link_pose = rb.link_pose(&rb.posed.frames, l);
-        let mut touch: Vec<usize> = (0..rb.links.len())
-            .filter(|&k| rb.links[k].group == rb.links[l].group)
-            .collect();
-        touch.extend(&rb.neighbours[l]);
-        touch.push(l);
-        touch.sort_unstable();
-        touch.dedup();
-        let obj = &mut self.objects[o];
-        obj.attached = Some(Attachment {
-            robot: r,
-            link: l,
-            grasp: link_pose.inv_mul(&obj.pose),
-            touch,
-        });
+        let l = self.world.robots[r].link_index(link)?;
+        let link_pose = self.world.robots[r].link_pose(&self.posed[r].frames, l);
+        let grasp = link_pose.inv_mul(&self.objects[o].pose);
+        self.attach_object_at(id, robot, link, grasp)
+    }
+
+    /// Attaches an object to a robot link with the object's frame at `object_in_link` in the
+    /// link's frame (see [`State::attach`]).
+    pub fn attach_object_at(
+        &mut self,
+        id: &str,
+        robot: &str,
+        link: &str,
+        object_in_link: Isometry3<f64>,
+    ) -> Result<(), SceneError> {
+        let o = self.world.object_index(id)?;
+        self.state
+            .attach(&self.world, id, robot, link, object_in_link)?;
+        self.refresh_object(o);
         Ok(())
     }
 
     /// Releases an attached object where it is now. Releasing a free object is a no-op.
     pub fn detach_object(&mut self, id: &str) -> Result<(), SceneError> {
-        let o = self.object_index(id)?;
-        self.objects[o].attached = None;
+        let o = self.world.object_index(id)?;
+        self.state.objects[o] = Placement::Free(self.objects[o].pose);
+        self.refresh_object(o);
         Ok(())
     }
 
     /// The robot and link holding an object, if any.
     pub fn holder(&self, id: &str) -> Result<Option<(String, String)>, SceneError> {
-        let o = &self.objects[self.object_index(id)?];
-        Ok(o.attached.as_ref().map(|a| {
-            let r = &self.robots[a.robot];
-            (r.id.clone(), r.links[a.link].name.clone())
-        }))
-    }
-
-    fn update_attached(&mut self, r: usize) {
-        for o in 0..self.objects.len() {
-            if self.objects[o]
-                .attached
-                .as_ref()
-                .is_some_and(|a| a.robot == r)
-            {
-                self.update_object(o);
-            }
-        }
-    }
-
-    fn update_object(&mut self, o: usize) {
-        let obj = &self.objects[o];
-        let pose = match &obj.attached {
-            Some(a) => {
-                let rb = &self.robots[a.robot];
-                rb.link_pose(&rb.posed.frames, a.link) * a.grasp
-            }
-            None => obj.pose,
-        };
-        let world = pose * obj.inner;
-        let aabb = obj.shape.compute_aabb(&world);
-        let obj = &mut self.objects[o];
-        obj.pose = pose;
-        obj.world = (Placed::new(obj.shape.as_ref(), &world), aabb);
-    }
-
-    // ----- margin and resolution -----
-
-    /// The safety margin: a robot (or what it holds) closer than this to an obstacle, an
-    /// object or another robot counts as colliding (metres, >= 0). Self-collision pairs use no
-    /// margin: the links' collision volumes are already conservative.
-    pub fn safety_margin(&self) -> f64 {
-        self.margin
-    }
-
-    /// Sets the safety margin (see [`Scene::safety_margin`]).
-    pub fn set_safety_margin(&mut self, margin: f64) -> Result<(), SceneError> {
-        if !(margin.is_finite() && margin >= 0.0) {
-            return Err(SceneError::InvalidArgument(format!(
-                "the safety margin must be finite and >= 0, not {margin}"
-            )));
-        }
-        self.margin = margin;
-        Ok(())
-    }
-
-    /// The edge-checking resolution [`plan_joint_motion`] uses (radians per joint).
-    pub fn edge_resolution(&self) -> f64 {
-        self.edge_resolution
-    }
-
-    /// Sets the edge-checking resolution of [`plan_joint_motion`] (radians per joint, > 0).
-    pub fn set_edge_resolution(&mut self, resolution: f64) -> Result<(), SceneError> {
-        check_resolution(resolution)?;
-        self.edge_resolution = resolution;
-        Ok(())
-    }
-
-    /// The certified edge check's tolerance (metres), if [`plan_joint_motion`] proves edges
-    /// free with [`Scene::check_motion_certified`] instead of checking states at
-    /// [`Scene::edge_resolution`] (default: `None`, the discrete check).
-    pub fn edge_tolerance(&self) -> Option<f64> {
-        self.edge_tolerance
-    }
-
-    /// Makes [`plan_joint_motion`] certify every edge within `tolerance` metres (`Some`), or
-    /// check states at the edge resolution (`None`).
-    pub fn set_edge_tolerance(&mut self, tolerance: Option<f64>) -> Result<(), SceneError> {
-        if let Some(t) = tolerance {
-            edge::check_tolerance(t)?;
-        }
-        self.edge_tolerance = tolerance;
-        Ok(())
+        self.state.holder(&self.world, id)
     }
 
     // ----- names -----
 
     pub(crate) fn body(&self, k: Key) -> Body {
-        match k {
-            Key::Link(r, l) => {
-                let r = &self.robots[r as usize];
-                Body::link(r.id.clone(), r.links[l as usize].name.clone())
-            }
-            Key::Obstacle(o) => Body::Obstacle(self.obstacles[o as usize].id.clone()),
-            Key::Object(o) => Body::Object(self.objects[o as usize].id.clone()),
-        }
+        self.world.body(k)
     }
 
     pub(crate) fn key(&self, b: &Body) -> Result<Key, SceneError> {
-        Ok(match b {
-            Body::Link { robot, link } => {
-                let r = self.robot_index(robot)?;
-                Key::Link(r as u32, self.robots[r].link_index(link)? as u32)
-            }
-            Body::Obstacle(id) => Key::Obstacle(
-                self.obstacles
-                    .iter()
-                    .position(|o| &o.id == id)
-                    .ok_or_else(|| SceneError::UnknownBody {
-                        kind: "obstacle",
-                        id: id.clone(),
-                    })? as u32,
-            ),
-            Body::Object(id) => Key::Object(self.object_index(id)? as u32),
-        })
+        self.world.key(b)
     }
 }
 
@@ -659,9 +471,15 @@ pub(crate) fn check_resolution(resolution: f64) -> Result<(), SceneError> {
 /// for unit tests.
 #[cfg(test)]
 pub(crate) fn lone_panda() -> Scene {
+    lone_panda_world().into_scene()
+}
+
+/// The world of [`lone_panda`].
+#[cfg(test)]
+pub(crate) fn lone_panda_world() -> World {
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
-    let mut scene = Scene::new();
-    scene
+    let mut world = World::new();
+    world
         .add_robot(
             "p",
             urdf,
@@ -670,7 +488,7 @@ pub(crate) fn lone_panda() -> Scene {
             Isometry3::identity(),
         )
         .expect("the shipped Panda loads");
-    scene
+    world
 }
 
 #[cfg(test)]

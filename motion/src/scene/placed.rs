@@ -127,6 +127,14 @@ pub(crate) struct Frame {
 }
 
 impl Frame {
+    /// The world frame itself.
+    pub(crate) fn identity() -> Self {
+        Frame {
+            rot: nalgebra::Matrix3::identity(),
+            t: nalgebra::Vector3::zeros(),
+        }
+    }
+
     pub(crate) fn from_isometry(iso: &Isometry3<f64>) -> Self {
         Frame {
             rot: iso.rotation.to_rotation_matrix().into_inner(),

@@ -18,7 +18,6 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::error::{SceneError, check_joint_vector};
-use super::plan::plan_goal;
 use super::{Body, Scene, check_pose};
 use crate::{Goal, PlannerConfig, Solution};
 
@@ -151,7 +150,7 @@ pub(crate) fn ik_goals(
             options.min_separation
         )));
     }
-    let chain = &scene.robots[r].chain;
+    let chain = &scene.world.robots[r].chain;
     let local = scene.base_pose_index(r).inverse() * target;
     let mut ik = options.ik.clone();
     ik.position_only = options.position_only;
@@ -239,7 +238,14 @@ pub fn plan_pose_motion(
             }
         });
     }
-    let solution = plan_goal(scene, r, start, Goal::States(goals.valid.clone()), config)?;
+    let movers = crate::planning::Movers::one(r);
+    let solution = crate::planning::solve(
+        scene,
+        &movers,
+        start,
+        Goal::States(goals.valid.clone()),
+        config,
+    )?;
     Ok(PoseOutcome::Planned(PosePlan {
         goals: goals.valid,
         solution,

@@ -96,7 +96,7 @@ struct Posing<'a> {
 
 impl Scene {
     fn posing<'a>(&'a self, r: usize, posed: &Posed) -> Posing<'a> {
-        let robot = &self.robots[r];
+        let robot = &self.world.robots[r];
         let ru = r as u32;
         let mut moving: Vec<Inst<'a>> = robot
             .shapes
@@ -133,11 +133,11 @@ impl Scene {
                 }),
             }
         }
-        for (k, other) in self.robots.iter().enumerate() {
+        for (k, other) in self.world.robots.iter().enumerate() {
             if k == r {
                 continue;
             }
-            around.extend(other.shapes.iter().zip(&other.posed.shapes).map(
+            around.extend(other.shapes.iter().zip(&self.posed[k].shapes).map(
                 |(s, (placed, aabb))| Inst {
                     key: Key::Link(k as u32, s.link as u32),
                     shape: s.shape.as_ref(),
@@ -163,7 +163,7 @@ impl Scene {
                 .is_some_and(|at| at.robot == r as usize && at.touch.contains(&(l as usize))),
             _ => false,
         };
-        touching(a, b) || touching(b, a) || self.acm.contains(&ordered(a, b))
+        touching(a, b) || touching(b, a) || self.world.acm.contains(&ordered(a, b))
     }
 
     /// Runs a collision pass; returns whether anything collides, pushing pairs to `out`.
@@ -185,10 +185,10 @@ impl Scene {
         count_pass();
         with_posed(|posed| {
             if pass == Pass::Exhaustive {
-                self.robots[r].pose(q, posed);
+                self.world.robots[r].pose(&self.bases[r], q, posed);
                 self.collide_reference(r, posed, out)
             } else {
-                self.robots[r].pose_frames(q, posed);
+                self.world.robots[r].pose_frames(&self.bases[r], q, posed);
                 self.collide_posed(r, posed, pass, inflation, out)
             }
         })
@@ -225,7 +225,7 @@ impl Scene {
             let m = if mine(ka) && mine(kb) {
                 0.0
             } else {
-                self.margin
+                self.world.margin
             };
             let hit = a_insts.iter().any(|a| {
                 b_insts.iter().any(|b| {
@@ -251,7 +251,7 @@ impl Scene {
         out: &mut Vec<Inst<'a>>,
     ) {
         out.clear();
-        let robot = &self.robots[r];
+        let robot = &self.world.robots[r];
         match k {
             Key::Link(rr, l) if rr as usize == r => {
                 let Some(span) = robot
@@ -273,14 +273,15 @@ impl Scene {
                 }
             }
             Key::Link(rr, l) => {
-                let other = &self.robots[rr as usize];
+                let other = &self.world.robots[rr as usize];
+                let other_posed = &self.posed[rr as usize];
                 for (j, s) in other.shapes.iter().enumerate() {
                     if s.link == l as usize {
                         out.push(Inst {
                             key: k,
                             shape: s.shape.as_ref(),
-                            placed: other.posed.shapes[j].0,
-                            aabb: other.posed.shapes[j].1,
+                            placed: other_posed.shapes[j].0,
+                            aabb: other_posed.shapes[j].1,
                             eps: 0.0,
                         });
                     }
@@ -318,7 +319,7 @@ impl Scene {
         posed: &Posed,
         inflation: Option<&Inflation>,
     ) -> (nalgebra::Isometry3<f64>, f64) {
-        let robot = &self.robots[r];
+        let robot = &self.world.robots[r];
         let obj = &self.objects[o];
         let a = obj.attached.as_ref().expect("a held object");
         let iso = robot.link_pose(&posed.frames, a.link) * a.grasp * obj.inner;
@@ -365,9 +366,10 @@ impl Scene {
         inflation: Option<&Inflation>,
         out: &mut Vec<(Key, Key)>,
     ) -> bool {
-        let robot = &self.robots[r];
+        let world = &*self.world;
+        let robot = &world.robots[r];
         let ru = r as u32;
-        let margin = self.margin;
+        let margin = world.margin;
         let mut hit = false;
         let inst_in = |posed: &Posed, i: usize| Inst {
             key: Key::Link(ru, robot.shapes[i].link as u32),
@@ -390,16 +392,16 @@ impl Scene {
             pass != Pass::All
         };
         // Static obstacles whose AABB meets `region`, without allocating.
-        let linear = self.obstacles.len() <= LINEAR_SCAN_OBSTACLES;
+        let linear = world.obstacles.len() <= LINEAR_SCAN_OBSTACLES;
         let near_obstacles = |region: &Aabb, f: &mut dyn FnMut(usize) -> bool| -> bool {
             if linear {
-                for (o, ob) in self.obstacles.iter().enumerate() {
+                for (o, ob) in world.obstacles.iter().enumerate() {
                     if region.intersects(&ob.aabb) && f(o) {
                         return true;
                     }
                 }
             } else {
-                for o in self.bvh.intersect_aabb(region) {
+                for o in world.bvh.intersect_aabb(region) {
                     if f(o as usize) {
                         return true;
                     }
@@ -439,17 +441,18 @@ impl Scene {
             }
         }
         // 2. The other robots, at their current configurations.
-        for (k, other) in self.robots.iter().enumerate() {
+        for (k, other) in world.robots.iter().enumerate() {
             if k == r {
                 continue;
             }
+            let other_posed = &self.posed[k];
             for (ol, ospan) in &other.link_spans {
-                let oaabb = other.posed.links[*ol];
+                let oaabb = other_posed.links[*ol];
                 let theirs = |j: usize| Inst {
                     key: Key::Link(k as u32, other.shapes[j].link as u32),
                     shape: other.shapes[j].shape.as_ref(),
-                    placed: other.posed.shapes[j].0,
-                    aabb: other.posed.shapes[j].1,
+                    placed: other_posed.shapes[j].0,
+                    aabb: other_posed.shapes[j].1,
                     eps: 0.0,
                 };
                 for (link, span) in &robot.link_spans {
@@ -510,7 +513,7 @@ impl Scene {
         }
         // 4. Self-collision: pairs filtered by the matrix once (`Robot::self_pairs`), link
         //    AABBs first.
-        for pair in &robot.self_pairs {
+        for pair in &world.self_pairs[r] {
             let eps = link_eps(pair.a as usize) + link_eps(pair.b as usize);
             if !posed.links[pair.a as usize]
                 .loosened(eps)
@@ -546,7 +549,7 @@ impl Scene {
     /// at the first colliding pair; it is the reference the fast pass is tested against.
     fn collide_reference(&self, r: usize, posed: &Posed, out: &mut Vec<(Key, Key)>) -> bool {
         let p = self.posing(r, posed);
-        let margin = self.margin;
+        let margin = self.world.margin;
         let test = |a: &Inst<'_>, b: &Inst<'_>, m: f64, out: &mut Vec<(Key, Key)>| -> bool {
             if self.allowed(a.key, b.key) || !within(a.shape, &a.placed, b.shape, &b.placed, m) {
                 return false;
@@ -566,7 +569,7 @@ impl Scene {
                     return true;
                 }
             }
-            for o in 0..self.obstacles.len() {
+            for o in 0..self.world.obstacles.len() {
                 if test(a, &self.obstacle_inst(o), margin, out) {
                     return true;
                 }
@@ -576,7 +579,7 @@ impl Scene {
     }
 
     fn obstacle_inst(&self, o: usize) -> Inst<'_> {
-        let ob = &self.obstacles[o];
+        let ob = &self.world.obstacles[o];
         Inst {
             key: Key::Obstacle(o as u32),
             shape: ob.shape.as_ref(),
@@ -587,7 +590,7 @@ impl Scene {
     }
 
     pub(crate) fn is_valid_index(&self, r: usize, q: &[f64]) -> bool {
-        self.robots[r].within_limits(q) && !self.collide(r, q, Pass::First, &mut Vec::new())
+        self.world.robots[r].within_limits(q) && !self.collide(r, q, Pass::First, &mut Vec::new())
     }
 
     /// Whether robot `robot` at joint values `q` is valid: within its joint limits, and free of
@@ -597,7 +600,7 @@ impl Scene {
     /// robot (self-collision) collide only when they overlap. Errors only on bad input (unknown robot, wrong length, NaN).
     pub fn is_valid(&self, robot: &str, q: &[f64]) -> Result<bool, super::SceneError> {
         let r = self.robot_index(robot)?;
-        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
+        check_joint_vector(robot, "q", q, self.world.robots[r].dof())?;
         Ok(self.is_valid_index(r, q))
     }
 
@@ -605,8 +608,8 @@ impl Scene {
     /// The same answer, slower; for tests and audits of the broad phase.
     pub fn is_valid_exhaustive(&self, robot: &str, q: &[f64]) -> Result<bool, super::SceneError> {
         let r = self.robot_index(robot)?;
-        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
-        Ok(self.robots[r].within_limits(q)
+        check_joint_vector(robot, "q", q, self.world.robots[r].dof())?;
+        Ok(self.world.robots[r].within_limits(q)
             && !self.collide(r, q, Pass::Exhaustive, &mut Vec::new()))
     }
 
@@ -618,7 +621,7 @@ impl Scene {
         q: &[f64],
     ) -> Result<Vec<(Body, Body)>, super::SceneError> {
         let r = self.robot_index(robot)?;
-        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
+        check_joint_vector(robot, "q", q, self.world.robots[r].dof())?;
         let mut keys = Vec::new();
         self.collide(r, q, Pass::All, &mut keys);
         keys.sort_unstable();
@@ -647,9 +650,9 @@ impl Scene {
     /// holds nothing else.
     pub fn distance(&self, robot: &str, q: &[f64]) -> Result<Option<Proximity>, super::SceneError> {
         let r = self.robot_index(robot)?;
-        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
+        check_joint_vector(robot, "q", q, self.world.robots[r].dof())?;
         let mut posed = Posed::default();
-        self.robots[r].pose(q, &mut posed);
+        self.world.robots[r].pose(&self.bases[r], q, &mut posed);
         let p = self.posing(r, &posed);
         let mut best: Option<(f64, Key, Key)> = None;
         let consider = |best: &mut Option<(f64, Key, Key)>, a: &Inst<'_>, b: &Inst<'_>| {
@@ -672,7 +675,7 @@ impl Scene {
             // Static obstacles: a best-first search of the BVH, pruned by the AABB gap and
             // bounded by the nearest pair found so far.
             let bound = best.map_or(f64::MAX, |(d, _, _)| d);
-            let nearest = self.bvh.find_best(
+            let nearest = self.world.bvh.find_best(
                 bound,
                 |node, _| aabb_gap(&a.aabb, &node.aabb()),
                 |o, _| {
@@ -723,7 +726,7 @@ mod tests {
 
     #[test]
     fn the_bvh_search_finds_the_nearest_of_hundreds_of_obstacles() {
-        let mut scene = crate::scene::lone_panda();
+        let mut world = crate::scene::lone_panda_world();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         for i in 0..300 {
             let (x, y, z) = (
@@ -743,10 +746,11 @@ mod tests {
                 nalgebra::Vector3::new(x, y, z),
                 nalgebra::Vector3::new(0.3 * i as f64, 0.1, 0.0),
             );
-            scene.add_obstacle(&format!("o{i}"), g, pose).unwrap();
+            world.add_obstacle(&format!("o{i}"), g, pose).unwrap();
         }
-        assert!(scene.obstacle_count() > 100);
-        let bounds = scene.robots[0].bounds.clone();
+        assert!(world.obstacle_count() > 100);
+        let scene = world.into_scene();
+        let bounds = scene.world.robots[0].bounds.clone();
         for _ in 0..60 {
             let q: Vec<f64> = bounds
                 .iter()
@@ -755,12 +759,12 @@ mod tests {
             let near = scene.distance("p", &q).unwrap().unwrap();
             // Every shape against every obstacle.
             let mut posed = Posed::default();
-            scene.robots[0].pose(&q, &mut posed);
+            scene.world.robots[0].pose(&scene.bases[0], &q, &mut posed);
             let p = scene.posing(0, &posed);
             let brute = p
                 .moving
                 .iter()
-                .flat_map(|a| (0..scene.obstacles.len()).map(move |o| (a, o)))
+                .flat_map(|a| (0..scene.world.obstacles.len()).map(move |o| (a, o)))
                 .map(|(a, o)| {
                     let b = scene.obstacle_inst(o);
                     distance(a.shape, &a.placed, b.shape, &b.placed)

@@ -19,9 +19,9 @@ use super::placed::Placed;
 use super::query::Inflation;
 use super::query::pair_collides;
 use super::robot::Posed;
-use super::{Key, Scene, check_resolution};
-use crate::MotionCheck;
-use crate::planner::JointBounds;
+use super::{Key, Scene, check_resolution, walk_edge};
+use crate::JointBounds;
+use crate::{LastValid, MotionCheck};
 
 /// One posed body of a moving robot (a link shape or a held object).
 struct Posee<'a> {
@@ -62,7 +62,7 @@ impl Scene {
             )));
         }
         for ((r, q), id) in idx.iter().zip(qs).zip(robots) {
-            check_joint_vector(id, "q", q, self.robots[*r].dof())?;
+            check_joint_vector(id, "q", q, self.world.robots[*r].dof())?;
         }
         let moving: Vec<(usize, &[f64])> = idx.iter().copied().zip(qs.iter().copied()).collect();
         Ok(self.group_valid(&moving, &[]))
@@ -78,7 +78,7 @@ impl Scene {
         ignored: &[&str],
     ) -> Result<bool, SceneError> {
         let r = self.robot_index(robot)?;
-        check_joint_vector(robot, "q", q, self.robots[r].dof())?;
+        check_joint_vector(robot, "q", q, self.world.robots[r].dof())?;
         let ignored = ignored
             .iter()
             .map(|id| self.robot_index(id))
@@ -90,7 +90,7 @@ impl Scene {
     /// finite.
     fn edge_group(&self, robots: &[&str], a: &[f64], b: &[f64]) -> Result<Vec<usize>, SceneError> {
         let idx = self.group_indices(robots)?;
-        let dim: usize = idx.iter().map(|&r| self.robots[r].dof()).sum();
+        let dim: usize = idx.iter().map(|&r| self.world.robots[r].dof()).sum();
         check_joint_vector(&robots.join("+"), "a", a, dim)?;
         check_joint_vector(&robots.join("+"), "b", b, dim)?;
         Ok(idx)
@@ -110,7 +110,7 @@ impl Scene {
     ) -> Result<MotionCheck, SceneError> {
         let idx = self.edge_group(robots, a, b)?;
         check_resolution(resolution_rad)?;
-        Ok(check_edge(a, b, resolution_rad, |q| {
+        Ok(walk_edge(a, b, resolution_rad, LastValid::Wanted, |q| {
             self.group_valid_flat(&idx, q)
         }))
     }
@@ -144,7 +144,7 @@ impl Scene {
         let mut parts = Vec::with_capacity(idx.len());
         let mut at = 0;
         for &r in idx {
-            let robot = &self.robots[r];
+            let robot = &self.world.robots[r];
             let n = robot.dof();
             let (ra, rb) = (&a[at..at + n], &b[at..at + n]);
             if !robot.within_limits(ra) || !robot.within_limits(rb) {
@@ -168,7 +168,7 @@ impl Scene {
             .iter()
             .map(|(r, _, delta, whole)| Inflation {
                 shapes: vec![0.0; whole.len()],
-                links: vec![0.0; self.robots[*r].links.len()],
+                links: vec![0.0; self.world.robots[*r].links.len()],
                 w: vec![0.0; delta.len()],
             })
             .collect();
@@ -180,7 +180,7 @@ impl Scene {
                     *e = w * half;
                 }
                 f.links.fill(0.0);
-                for (s, e) in self.robots[*r].shapes.iter().zip(&f.shapes) {
+                for (s, e) in self.world.robots[*r].shapes.iter().zip(&f.shapes) {
                     f.links[s.link] = f.links[s.link].max(*e);
                 }
                 for (w, d) in f.w.iter_mut().zip(delta) {
@@ -220,7 +220,7 @@ impl Scene {
         let idx = self.group_indices(robots)?;
         let (mut lo, mut hi) = (Vec::new(), Vec::new());
         for r in idx {
-            for &(l, h) in &self.robots[r].bounds {
+            for &(l, h) in &self.world.robots[r].bounds {
                 lo.push(l);
                 hi.push(h);
             }
@@ -252,51 +252,64 @@ impl Scene {
 
     /// The robot's number of joints.
     pub(crate) fn dof_index(&self, r: usize) -> usize {
-        self.robots[r].dof()
+        self.world.robots[r].dof()
     }
 
     /// The robot's planner bounds (lower, upper) per joint.
     pub(crate) fn bounds_index(&self, r: usize) -> &[(f64, f64)] {
-        &self.robots[r].bounds
+        &self.world.robots[r].bounds
     }
 
     /// The robot's current configuration.
     pub(crate) fn configuration_index(&self, r: usize) -> &[f64] {
-        &self.robots[r].q
+        &self.state.q[r]
     }
 
     /// The number of robots.
     pub(crate) fn robot_count(&self) -> usize {
-        self.robots.len()
+        self.world.robots.len()
     }
 
     /// The world position of the robot's tip (the chain's last frame) at `q`.
     pub(crate) fn tip_position_index(&self, r: usize, q: &[f64]) -> nalgebra::Vector3<f64> {
         let mut frames = Vec::new();
-        self.robots[r].frames(q, &mut frames);
+        self.world.robots[r].frames(&self.bases[r], q, &mut frames);
         frames.last().map_or_else(nalgebra::Vector3::zeros, |f| f.t)
     }
 
     /// The robot's base pose.
     pub(crate) fn base_pose_index(&self, r: usize) -> Isometry3<f64> {
-        self.robots[r].base_pose
+        self.state.bases[r]
     }
 
     /// The robot's id.
     pub(crate) fn robot_id(&self, r: usize) -> &str {
-        &self.robots[r].id
+        &self.world.robots[r].id
     }
 
     /// [`Scene::group_valid`] with the group's joint vectors concatenated in `q`.
     pub(crate) fn group_valid_flat(&self, robots: &[usize], q: &[f64]) -> bool {
+        self.group_valid_flat_ignoring(robots, &[], q)
+    }
+
+    /// [`Scene::group_valid_flat`] with the robots `ignored` left out.
+    pub(crate) fn group_valid_flat_ignoring(
+        &self,
+        robots: &[usize],
+        ignored: &[usize],
+        q: &[f64],
+    ) -> bool {
+        if let &[r] = robots {
+            return self.group_valid(&[(r, q)], ignored);
+        }
         let mut moving = Vec::with_capacity(robots.len());
         let mut at = 0;
         for &r in robots {
-            let n = self.robots[r].dof();
+            let n = self.world.robots[r].dof();
             moving.push((r, &q[at..at + n]));
             at += n;
         }
-        self.group_valid(&moving, &[])
+        self.group_valid(&moving, ignored)
     }
 
     /// Robot `r`'s bodies (link shapes, then held objects) posed at `q`, grown by their sweep
@@ -308,8 +321,8 @@ impl Scene {
         posed: &mut Posed,
         inflation: Option<&Inflation>,
     ) -> Vec<Posee<'_>> {
-        let rb = &self.robots[r];
-        rb.pose(q, posed);
+        let rb = &self.world.robots[r];
+        rb.pose(&self.bases[r], q, posed);
         let mut v: Vec<Posee<'_>> = rb
             .shapes
             .iter()
@@ -353,7 +366,7 @@ impl Scene {
         qk: &[f64],
         resolution: f64,
     ) -> bool {
-        let margin = self.margin;
+        let margin = self.world.margin;
         let mut posed = Posed::default();
         let other = self.posed_bodies(k, qk, &mut posed, None);
         let mut bound = Aabb::new_invalid();
@@ -369,10 +382,9 @@ impl Scene {
             })
         };
         clear(path.state(0))
-            && path
-                .states()
-                .zip(path.states().skip(1))
-                .all(|(a, b)| check_edge(a, b, resolution, &mut clear) == MotionCheck::Valid)
+            && path.states().zip(path.states().skip(1)).all(|(a, b)| {
+                walk_edge(a, b, resolution, LastValid::Wanted, &mut clear) == MotionCheck::Valid
+            })
     }
 
     /// The collision pass: robots `moving` posed at their joint vectors (lengths checked by the
@@ -392,22 +404,22 @@ impl Scene {
     ) -> bool {
         if moving
             .iter()
-            .any(|&(r, q)| !self.robots[r].within_limits(q))
+            .any(|&(r, q)| !self.world.robots[r].within_limits(q))
         {
             return false;
         }
-        let margin = self.margin;
+        let margin = self.world.margin;
         let mut bodies: Vec<Vec<Posee<'_>>> = Vec::with_capacity(moving.len());
         let mut boxes: Vec<Aabb> = Vec::with_capacity(moving.len());
         let mut posed = Posed::default();
         for (m, &(r, q)) in moving.iter().enumerate() {
-            let rb = &self.robots[r];
+            let rb = &self.world.robots[r];
             let inflation = inflations.map(|f| &f[m]);
             let v = self.posed_bodies(r, q, &mut posed, inflation);
             let link_eps = |l: u32| inflation.map_or(0.0, |f| f.links[l as usize]);
             // Self-collision: the precomputed pairs (already filtered by the matrix), link
             // boxes first; then held objects against the robot and each other.
-            for pair in &rb.self_pairs {
+            for pair in &self.world.self_pairs[r] {
                 if !posed.links[pair.a as usize]
                     .loosened(link_eps(pair.a) + link_eps(pair.b))
                     .intersects(&posed.links[pair.b as usize])
@@ -459,7 +471,7 @@ impl Scene {
             })
             .collect();
         around.push((Aabb::new_invalid(), objects));
-        for (k, other) in self.robots.iter().enumerate() {
+        for (k, other) in self.world.robots.iter().enumerate() {
             if in_group(k) {
                 continue;
             }
@@ -468,7 +480,7 @@ impl Scene {
                 other
                     .shapes
                     .iter()
-                    .zip(&other.posed.shapes)
+                    .zip(&self.posed[k].shapes)
                     .map(|(s, (placed, aabb))| Posee {
                         key: Key::Link(k as u32, s.link as u32),
                         shape: s.shape.as_ref(),
@@ -497,8 +509,8 @@ impl Scene {
                     }
                 }
                 let region = a.aabb.loosened(margin);
-                for o in self.bvh.intersect_aabb(&region) {
-                    let ob = &self.obstacles[o as usize];
+                for o in self.world.bvh.intersect_aabb(&region) {
+                    let ob = &self.world.obstacles[o as usize];
                     let b = Posee {
                         key: Key::Obstacle(o),
                         shape: ob.shape.as_ref(),
@@ -532,59 +544,6 @@ impl Scene {
     }
 }
 
-/// Checks the straight edge `a -> b` with `valid` at steps of at most `resolution` per
-/// coordinate, `a` taken as valid, the end state first and then by bisection (the order of
-/// [`Scene::check_motion`]); on rejection `last_valid` is the fraction of the last valid step
-/// before the first invalid one.
-pub(crate) fn check_edge(
-    a: &[f64],
-    b: &[f64],
-    resolution: f64,
-    mut valid: impl FnMut(&[f64]) -> bool,
-) -> MotionCheck {
-    let span = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (y - x).abs())
-        .fold(0.0_f64, f64::max);
-    let steps = ((span / resolution).ceil() as usize).clamp(1, 1 << 24);
-    let mut q = vec![0.0; a.len()];
-    let mut valid_at = |i: usize| {
-        if i == steps {
-            q.copy_from_slice(b);
-        } else {
-            let t = i as f64 / steps as f64;
-            for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
-                *v = x + t * (y - x);
-            }
-        }
-        valid(&q)
-    };
-    let mut order = Vec::with_capacity(steps);
-    order.push(steps);
-    let mut queue = std::collections::VecDeque::from([(1usize, steps)]);
-    while let Some((lo, hi)) = queue.pop_front() {
-        if hi <= lo {
-            continue;
-        }
-        let mid = lo + (hi - lo) / 2;
-        if (1..steps).contains(&mid) {
-            order.push(mid);
-        }
-        queue.push_back((lo, mid));
-        queue.push_back((mid + 1, hi));
-    }
-    for &i in &order {
-        if !valid_at(i) {
-            let first = (1..=i).find(|&k| !valid_at(k)).unwrap_or(i);
-            return MotionCheck::Invalid {
-                last_valid: (first - 1) as f64 / steps as f64,
-            };
-        }
-    }
-    MotionCheck::Valid
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -594,8 +553,8 @@ mod tests {
 
     const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 
-    fn two_pandas() -> Scene {
-        let mut s = Scene::new();
+    fn two_pandas_world() -> crate::scene::World {
+        let mut s = crate::scene::World::new();
         s.add_robot(
             "a",
             PANDA,
@@ -620,26 +579,35 @@ mod tests {
         s
     }
 
+    fn two_pandas() -> Scene {
+        two_pandas_world().into_scene()
+    }
+
     /// [`two_pandas`] with a free ball over the table and a box held in b's hand.
     fn two_pandas_with_objects() -> Scene {
-        let mut s = two_pandas();
-        s.add_object(
+        let mut w = two_pandas_world();
+        w.add_object(
             "ball",
             Geometry::Sphere { radius: 0.08 },
             Isometry3::translation(0.0, 0.25, 0.3),
         )
         .unwrap();
         let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
-        s.set_configuration("b", &ready).unwrap();
-        let hand = s.link_pose("b", &ready, "panda_hand_tcp").unwrap();
-        s.add_object("held", Geometry::cuboid(0.04, 0.04, 0.12), hand)
+        let hand = w
+            .clone()
+            .into_scene()
+            .link_pose("b", &ready, "panda_hand_tcp")
             .unwrap();
+        w.add_object("held", Geometry::cuboid(0.04, 0.04, 0.12), hand)
+            .unwrap();
+        let mut s = w.into_scene();
+        s.set_configuration("b", &ready).unwrap();
         s.attach_object("held", "b", "panda_hand").unwrap();
         s
     }
 
     fn random_q(s: &Scene, r: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
-        s.robots[r]
+        s.world.robots[r]
             .bounds
             .iter()
             .map(|&(l, h)| rng.random_range(l..=h))
