@@ -1,6 +1,6 @@
 //! Centralised against prioritised planning in the two-arm Panda cell
-//! ([`motion::multi::panda_cell`]): the same seeded random queries
-//! ([`motion::multi::random_queries`]) solved by [`motion::multi::plan_prioritised`] and by
+//! ([`motion_bench::panda_cell`]): the same seeded random queries
+//! ([`motion_bench::random_queries`]) solved by [`motion::multi::plan_prioritised`] and by
 //! [`motion::multi::plan_centralised`] (RRTConnect, 2 s per solve). The full 2/3/4-arm table
 //! with success rates comes from `cargo run --release -p motion --example multi_bench`.
 use std::hint::black_box;
@@ -8,11 +8,9 @@ use std::sync::Arc;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motion::PlannerConfig;
-use motion::multi::{
-    Move, PrioritisedOptions, QuerySpace, panda_cell, plan_centralised, plan_prioritised,
-    random_queries,
-};
+use motion::multi::{Move, PrioritisedOptions, plan_centralised, plan_prioritised};
 use motion::scene::Scene;
+use motion_bench::{QuerySpace, panda_cell, random_queries};
 
 const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 

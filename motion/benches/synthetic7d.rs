@@ -4,7 +4,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use motion::PlannerConfig;
-use motion::synthetic::BoxProblem;
+use motion_bench::synthetic::BoxProblem;
 
 fn problem() -> Option<BoxProblem> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/bench/synthetic7d.json");

@@ -35,7 +35,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use motion::PlannerConfig;
-use motion::multi::{QuerySpace, compare_modes_in, panda_cell};
+use motion_bench::{QuerySpace, compare_modes_in, panda_cell};
 
 const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 

@@ -14,7 +14,8 @@ use std::time::Instant;
 
 use clap::Parser;
 use motion::PlannerConfig;
-use motion::synthetic::BoxProblem;
+use motion_bench::stats::percentile;
+use motion_bench::synthetic::BoxProblem;
 
 #[derive(Debug, Parser)]
 #[command(about = "Plan the synthetic 7-D problem repeatedly and print timing statistics as JSON")]
@@ -46,14 +47,6 @@ fn parse_kv(s: &str) -> Result<(String, String), String> {
     s.split_once('=')
         .map(|(k, v)| (k.to_owned(), v.to_owned()))
         .ok_or_else(|| format!("expected key=value, got '{s}'"))
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let rank = (p * (sorted.len() - 1) as f64).round() as usize;
-    sorted[rank.min(sorted.len() - 1)]
 }
 
 fn main() -> ExitCode {

@@ -43,7 +43,6 @@ mod planner;
 mod planning;
 mod registry;
 pub mod scene;
-pub mod synthetic;
 pub mod timing;
 
 pub use bounds::JointBounds;

@@ -6,10 +6,10 @@ use std::collections::{BinaryHeap, HashMap};
 use std::sync::Arc;
 
 use motion::scene::{Geometry, World, plan_joint_motion};
-use motion::synthetic::segment_enters_box;
 use motion::{
     Goal, JointBounds, MotionCheck, MotionError, PlanOutcome, Planner, PlannerConfig, Termination,
 };
+use motion_bench::synthetic::segment_enters_box;
 use nalgebra::{Isometry3, Translation3};
 
 // ---- the problems -------------------------------------------------------------------------------

@@ -6,10 +6,11 @@ use std::sync::Arc;
 
 use motion::PlannerConfig;
 use motion::multi::{
-    Mode, MotionKind, Move, PrioritisedOptions, SequenceFailure, check_sequence, compare_modes,
-    panda_cell, plan_centralised, plan_prioritised,
+    MotionKind, Move, PrioritisedOptions, SequenceFailure, check_sequence, plan_centralised,
+    plan_prioritised,
 };
 use motion::scene::{Scene, World};
+use motion_bench::{Mode, compare_modes, panda_cell};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 const PLANAR: &str = concat!(
@@ -269,7 +270,7 @@ fn compare_modes_reports_both_modes_on_the_same_queries() {
 
 #[test]
 fn exchange_queries_put_each_tool_where_the_next_one_starts() {
-    use motion::multi::{QuerySpace, random_queries};
+    use motion_bench::{QuerySpace, random_queries};
     let s = panda_cell(PANDA, 3).unwrap();
     let ids = ["arm0", "arm1", "arm2"];
     let qs = random_queries(&s, &ids, 3, 5, QuerySpace::Exchange).unwrap();
@@ -298,7 +299,7 @@ fn exchange_queries_put_each_tool_where_the_next_one_starts() {
 
 #[test]
 fn two_pandas_exchanging_places_both_ways_rechecked_finely() {
-    use motion::multi::{QuerySpace, random_queries};
+    use motion_bench::{QuerySpace, random_queries};
     let ids = ["arm0", "arm1"];
     let cell = || panda_cell(PANDA, 2).unwrap();
     let base = cell();

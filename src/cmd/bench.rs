@@ -12,8 +12,9 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use motion::multi::{Mode, MultiQuery, QuerySpace, compare_modes_in, compare_modes_on};
 use motion::scene::collision_checks_on_this_thread;
+use motion_bench::stats::percentile;
+use motion_bench::{Mode, MultiQuery, QuerySpace, compare_modes_in, compare_modes_on};
 
 /// The coarsest resolution (radians) at which benchmarked paths are re-checked.
 const FINE_RECHECK: f64 = 0.01;
@@ -90,14 +91,6 @@ pub fn run(args: &BenchArgs) -> CmdResult {
     match &args.what {
         BenchWhat::Motion(m) => motion(m),
     }
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[i]
 }
 
 /// Seeded random valid joint vectors of `robot`.

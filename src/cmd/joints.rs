@@ -23,8 +23,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use motion::synthetic::{BoxProblem, JointBox};
 use motion::{PlanOutcome, PlannerConfig};
+use motion_bench::synthetic::{BoxProblem, JointBox};
 use serde::Deserialize;
 
 use crate::cli::{CmdResult, EXIT_NO_PLAN};

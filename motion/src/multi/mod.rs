@@ -1,6 +1,7 @@
 //! Multi-arm motion planning: prioritised (one arm at a time, the others as obstacles, with
 //! retreats when an idle arm is in the way) and centralised (one problem over the composite
-//! configuration space of the arms), and a benchmark comparing the two.
+//! configuration space of the arms). The benchmark comparing the two is in the
+//! `motion-bench` crate.
 //!
 //! # Prioritised planning ([`plan_prioritised`])
 //!
@@ -26,20 +27,15 @@
 //! linear, and the metric OMPL's compound one: the sum of the arms' joint-space Euclidean
 //! distances (which also scales `range` and the goal threshold).
 //!
-//! # Comparing the two ([`compare_modes`], [`compare_modes_on`])
+//! # Comparing the two
 //!
-//! Seeded random start/goal pairs (all arms valid together at the start and at the goal), or
-//! given ones (a scenario's), each solved both ways with its own seed and re-checked finely,
-//! reported as success rate and median wall-clock time per mode.
+//! The `motion-bench` crate (benchmark support, outside this library's API) solves seeded
+//! random or given queries both ways, each re-checked finely, and reports success rates and
+//! median times per mode.
 mod centralised;
-mod compare;
 mod prioritised;
 
 pub use centralised::{CentralisedPlan, centralised_planner, plan_centralised};
-pub use compare::{
-    Mode, ModeReport, MultiQuery, QuerySpace, compare_modes, compare_modes_in, compare_modes_on,
-    panda_cell, panda_cell_world, random_queries,
-};
 pub use prioritised::{
     MotionKind, Move, PlannedMotion, PrioritisedOptions, SequenceFailure, SequenceOutcome,
     SequenceViolation, Target, check_sequence, plan_prioritised,

@@ -270,13 +270,6 @@ impl Scene {
         self.world.robots.len()
     }
 
-    /// The world position of the robot's tip (the chain's last frame) at `q`.
-    pub(crate) fn tip_position_index(&self, r: usize, q: &[f64]) -> nalgebra::Vector3<f64> {
-        let mut frames = Vec::new();
-        self.world.robots[r].frames(&self.bases[r], q, &mut frames);
-        frames.last().map_or_else(nalgebra::Vector3::zeros, |f| f.t)
-    }
-
     /// The robot's base pose.
     pub(crate) fn base_pose_index(&self, r: usize) -> Isometry3<f64> {
         self.state.bases[r]

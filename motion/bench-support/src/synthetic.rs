@@ -2,7 +2,7 @@
 //! whose validity test is "outside every box", so that planning time is OMPL's and ours.
 use serde::Deserialize;
 
-use crate::{Goal, JointBounds, MotionCheck, MotionError, Planner, PlannerConfig};
+use motion::{Goal, JointBounds, MotionCheck, MotionError, Planner, PlannerConfig};
 
 /// An axis-aligned box in joint space.
 #[derive(Debug, Clone, Deserialize)]
