@@ -369,7 +369,7 @@ fn the_shelves_cell_starts_and_goals_are_valid_together_in_every_combination() {
 fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
     let (scenario, queries) = shelves_cell();
     let fresh = || scenario.build_scene().unwrap();
-    let mut scene = std::sync::Arc::new(fresh());
+    let scene = fresh();
     let moves: Vec<motion::multi::Move> = queries
         .iter()
         .map(|(robot, _, goal)| motion::multi::Move::joints(robot.clone(), goal.clone()))
@@ -378,7 +378,7 @@ fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
     config.seed = 3;
     config.time_limit = 20.0;
     let out = motion::multi::plan_prioritised(
-        &mut scene,
+        &scene,
         &moves,
         &motion::multi::PrioritisedOptions::default(),
         &config,

@@ -20,8 +20,8 @@
 //! # Centralised planning ([`plan_centralised`])
 //!
 //! One OMPL problem over the composite space of the arms: OMPL's `CompoundStateSpace` of one
-//! `RealVectorStateSpace` per arm, each with its joint bounds ([`Planner::new_compound`]). A
-//! state is valid when all arms posed together are ([`Scene::is_valid_together`]), an edge
+//! `RealVectorStateSpace` per arm, each with its joint bounds ([`crate::Planner::new_compound`]). A
+//! state is valid when all arms posed together are ([`crate::scene::Scene::is_valid_together`]), an edge
 //! when every state along it at the scene's edge resolution is, all arms moving at once.
 //! Sampling is uniform in the product of the arms' boxes, interpolation component-wise
 //! linear, and the metric OMPL's compound one: the sum of the arms' joint-space Euclidean

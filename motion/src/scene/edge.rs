@@ -141,7 +141,7 @@ impl Scene {
     /// metre for prismatic joints), whatever the configuration; and `h V + h^2 M / 2`, with
     /// `V` the largest speed of its points at the middle `c` (the chain's velocity
     /// propagation at that configuration, usually a few times smaller) and `M` a bound on
-    /// how fast that speed can change ([`Robot::speed_change`]). Each stretch is about as
+    /// how fast that speed can change (the robot's speed-change bound). Each stretch is about as
     /// long as keeps every shape's sweep within `tolerance` metres (as long as the speeds at
     /// the last middle allowed), so stretches lengthen where the arm moves slowly — the price of the
     /// proof: a stretch closer than its sweep to an
@@ -286,7 +286,7 @@ struct Sweep<'a> {
     tolerance: f64,
     /// Per shape: the configuration-independent speed bound `sum_j R_j |rate_j|`.
     whole: Vec<f64>,
-    /// Per shape: how fast its speed can change ([`Robot::speed_change`]).
+    /// Per shape: how fast its speed can change (the robot's speed-change bound).
     change: Vec<f64>,
     q: Vec<f64>,
     twists: Vec<Twist>,

@@ -215,7 +215,7 @@ impl Scene {
         MotionCheck::Valid
     }
 
-    /// The composite joint bounds of `robots`: their [`Scene::joint_bounds`] concatenated.
+    /// The composite joint bounds of `robots`: their [`World::joint_bounds`](super::World::joint_bounds) concatenated.
     pub fn joint_bounds_together(&self, robots: &[&str]) -> Result<JointBounds, SceneError> {
         let idx = self.group_indices(robots)?;
         let (mut lo, mut hi) = (Vec::new(), Vec::new());

@@ -67,7 +67,7 @@ pub use state::State;
 pub use world::World;
 
 /// A body of the scene, by name: what [`Scene::colliding_pairs`] and [`Scene::distance`]
-/// report, and what [`Scene::allow_collision`] takes.
+/// report, and what [`World::allow_collision`] takes.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Body {
     /// A link of a robot.

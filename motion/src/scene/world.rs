@@ -196,7 +196,7 @@ impl World {
     }
 
     /// A mobile base: robot `robot`'s base pose at steps 0, 1, ... (at least one pose; the
-    /// first replaces the pose it was added with). [`State::set_step`] moves bases along.
+    /// first replaces the pose it was added with). [`State::set_step`](super::State::set_step) moves bases along.
     pub fn set_base_steps(
         &mut self,
         robot: &str,
