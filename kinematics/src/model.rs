@@ -6,6 +6,7 @@ use nalgebra::{Isometry3, Matrix6xX};
 use crate::chain::{Chain, JointLimit};
 use crate::error::KinematicsError;
 use crate::ik::IkSolverKind;
+use crate::robust::{IkStrategy, RobustIkOptions};
 
 /// Forward and inverse kinematics of one serial arm. Poses are the tip in the arm's base
 /// frame; joint vectors have [`Kinematics::dof`] values.
@@ -27,6 +28,21 @@ pub trait Kinematics {
 
     /// Joint values within the limits that reach `target`, starting from `seed`.
     fn inverse(&self, target: &Isometry3<f64>, seed: &[f64]) -> Result<Vec<f64>, KinematicsError>;
+
+    /// Like [`Kinematics::inverse`], but with up to `attempts` deterministic restarts drawn
+    /// from `rng_seed` (the same arguments, the same answer; no wall-clock budget). The
+    /// default makes the one attempt of [`Kinematics::inverse`]; [`Chain`] runs
+    /// [`Chain::ik_robust`] with the optimisation solver.
+    fn inverse_restarts(
+        &self,
+        target: &Isometry3<f64>,
+        seed: &[f64],
+        attempts: usize,
+        rng_seed: u64,
+    ) -> Result<Vec<f64>, KinematicsError> {
+        let _ = (attempts, rng_seed);
+        self.inverse(target, seed)
+    }
 }
 
 /// KDL-backed kinematics; `inverse` runs LMA and, if that fails, NR_JL from the same seed.
@@ -55,6 +71,23 @@ impl Kinematics for Chain {
             }
             Err(other) => Err(other),
         }
+    }
+
+    fn inverse_restarts(
+        &self,
+        target: &Isometry3<f64>,
+        seed: &[f64],
+        attempts: usize,
+        rng_seed: u64,
+    ) -> Result<Vec<f64>, KinematicsError> {
+        let options = RobustIkOptions {
+            timeout: None,
+            max_attempts: attempts.max(1),
+            rng_seed,
+            strategy: IkStrategy::Optimisation,
+            ..RobustIkOptions::default()
+        };
+        self.ik_robust(target, seed, &options)
     }
 }
 
@@ -108,6 +141,14 @@ mod tests {
         let target = c.fk(&[0.5]).unwrap();
         let q = k.inverse(&target, &[0.0]).unwrap();
         assert!((q[0] - 0.5).abs() < 1e-4, "{q:?}");
+        let again = k.inverse_restarts(&target, &[0.0], 10, 3).unwrap();
+        assert!((again[0] - 0.5).abs() < 1e-4, "{again:?}");
+        assert_eq!(again, k.inverse_restarts(&target, &[0.0], 10, 3).unwrap());
+        let far = Isometry3::translation(5.0, 0.0, 0.0);
+        assert!(matches!(
+            k.inverse_restarts(&far, &[0.0], 5, 0).unwrap_err(),
+            KinematicsError::NoIkSolution { .. }
+        ));
     }
 
     #[test]

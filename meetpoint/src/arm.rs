@@ -1,0 +1,230 @@
+//! One arm of a handover: its kinematics, where its base stands, its tool, its reach.
+
+use std::f64::consts::PI;
+use std::fmt;
+
+use kinematics::{Kinematics, KinematicsError, ReachabilityMap};
+use nalgebra::{Isometry3, Matrix3, Matrix6xX, Point3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::MeetpointError;
+use crate::guess::Sphere;
+use crate::relation::check_pose;
+
+/// An arm: a [`Kinematics`] chain (joint vectors in chain order, base to tip), the world pose
+/// of the chain's base frame, the tool frame in the tip link's frame, the reach sphere in the
+/// world, and optionally a reachability map of the chain (in its base frame).
+#[derive(Clone)]
+pub struct Arm<'a> {
+    /// FK, Jacobian and IK of the chain.
+    pub kinematics: &'a dyn Kinematics,
+    /// The chain's base frame in the world.
+    pub base: Isometry3<f64>,
+    /// The tool frame in the tip link's frame (identity: the tip link is the tool).
+    pub tool: Isometry3<f64>,
+    /// Where the tool can be (world frame): the analytic guess works on these spheres.
+    pub reach: Sphere,
+    /// A reachability map of the chain's tip (base frame), to rank sampled candidates.
+    pub reach_map: Option<&'a ReachabilityMap>,
+}
+
+impl fmt::Debug for Arm<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Arm")
+            .field("dof", &self.kinematics.dof())
+            .field("base", &self.base)
+            .field("tool", &self.tool)
+            .field("reach", &self.reach)
+            .field("reach_map", &self.reach_map.is_some())
+            .finish()
+    }
+}
+
+/// Number of joint samples of the reach estimate.
+const REACH_SAMPLES: usize = 4000;
+
+impl<'a> Arm<'a> {
+    /// An arm whose reach sphere is estimated from the kinematics: the tool positions at
+    /// 4000 seeded random joint vectors (plus the zero vector), and the smallest ball around
+    /// them (Bădoiu–Clarkson iterations), so the centre lands near the shoulder. A sampled
+    /// estimate, slightly inside the true reach; use [`Arm::with_reach`] to give one.
+    pub fn new(
+        kinematics: &'a dyn Kinematics,
+        base: Isometry3<f64>,
+        tool: Isometry3<f64>,
+    ) -> Result<Arm<'a>, MeetpointError> {
+        check_pose("arm base", &base)?;
+        check_pose("arm tool", &tool)?;
+        let mut arm = Arm {
+            kinematics,
+            base,
+            tool,
+            reach: Sphere::new(Point3::from(base.translation.vector), 1.0),
+            reach_map: None,
+        };
+        arm.reach = arm.estimate_reach(REACH_SAMPLES, 0)?;
+        Ok(arm)
+    }
+
+    /// An arm with a given reach sphere (world frame).
+    pub fn with_reach(
+        kinematics: &'a dyn Kinematics,
+        base: Isometry3<f64>,
+        tool: Isometry3<f64>,
+        reach: Sphere,
+    ) -> Result<Arm<'a>, MeetpointError> {
+        check_pose("arm base", &base)?;
+        check_pose("arm tool", &tool)?;
+        if !(reach.centre.coords.iter().all(|v| v.is_finite())
+            && reach.radius.is_finite()
+            && reach.radius > 0.0)
+        {
+            return Err(MeetpointError::Invalid {
+                what: "reach sphere",
+                reason: format!("centre {:?}, radius {}", reach.centre, reach.radius),
+            });
+        }
+        Ok(Arm {
+            kinematics,
+            base,
+            tool,
+            reach,
+            reach_map: None,
+        })
+    }
+
+    /// The same arm with a reachability map for ranking candidates.
+    pub fn with_map(mut self, map: &'a ReachabilityMap) -> Arm<'a> {
+        self.reach_map = Some(map);
+        self
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.kinematics.dof()
+    }
+
+    /// The tool's world pose at `q`.
+    pub fn tool_pose(&self, q: &[f64]) -> Result<Isometry3<f64>, KinematicsError> {
+        Ok(self.base * self.kinematics.forward(q)? * self.tool)
+    }
+
+    /// The tool's world pose at `q` and its geometric Jacobian in the world frame with the
+    /// tool origin as reference point (rows vx vy vz wx wy wz).
+    pub fn tool_jacobian(
+        &self,
+        q: &[f64],
+    ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
+        let tip = self.kinematics.forward(q)?;
+        let local = self.kinematics.jacobian_at(q)?;
+        let r: Matrix3<f64> = self.base.rotation.to_rotation_matrix().into_inner();
+        let world_tip = self.base * tip;
+        let offset: Vector3<f64> = world_tip.rotation * self.tool.translation.vector;
+        let mut j = Matrix6xX::zeros(local.ncols());
+        for c in 0..local.ncols() {
+            let v: Vector3<f64> = r * local.fixed_view::<3, 1>(0, c);
+            let w: Vector3<f64> = r * local.fixed_view::<3, 1>(3, c);
+            j.fixed_view_mut::<3, 1>(0, c)
+                .copy_from(&(v + w.cross(&offset)));
+            j.fixed_view_mut::<3, 1>(3, c).copy_from(&w);
+        }
+        Ok((world_tip * self.tool, j))
+    }
+
+    /// The joint vector in the middle of the limits (0 for continuous joints).
+    pub fn middle(&self) -> Vec<f64> {
+        self.kinematics
+            .joint_limits()
+            .iter()
+            .map(|l| {
+                if l.lower.is_finite() && l.upper.is_finite() {
+                    0.5 * (l.lower + l.upper)
+                } else {
+                    0.0f64.clamp(l.lower, l.upper)
+                }
+            })
+            .collect()
+    }
+
+    /// A uniform random joint vector within the limits (continuous joints within [-π, π]).
+    pub fn random_q(&self, rng: &mut impl Rng) -> Vec<f64> {
+        self.kinematics
+            .joint_limits()
+            .iter()
+            .map(|l| {
+                let lo = if l.lower.is_finite() { l.lower } else { -PI };
+                let hi = if l.upper.is_finite() { l.upper } else { PI };
+                if lo < hi {
+                    rng.random_range(lo..=hi)
+                } else {
+                    lo
+                }
+            })
+            .collect()
+    }
+
+    /// Whether `q` has the arm's length and lies within its limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.len() == self.dof()
+            && q.iter()
+                .zip(self.kinematics.joint_limits())
+                .all(|(v, l)| l.contains(*v))
+    }
+
+    /// The reach-map score of a world point (1 without a map).
+    pub fn map_score(&self, p: &Point3<f64>) -> f64 {
+        match self.reach_map {
+            None => 1.0,
+            Some(map) => map.score(&(self.base.inverse() * p)),
+        }
+    }
+
+    /// The best manipulability the map records near a world point (1 without a map).
+    pub fn map_manipulability(&self, p: &Point3<f64>) -> f64 {
+        match self.reach_map {
+            None => 1.0,
+            Some(map) => map
+                .voxel_at(&(self.base.inverse() * p))
+                .map_or(0.0, |v| v.manipulability),
+        }
+    }
+
+    fn estimate_reach(&self, samples: usize, seed: u64) -> Result<Sphere, MeetpointError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let kin = |source| MeetpointError::Kinematics { arm: "arm", source };
+        let zero: Vec<f64> = self
+            .kinematics
+            .joint_limits()
+            .iter()
+            .map(|l| 0.0f64.clamp(l.lower, l.upper))
+            .collect();
+        let mut points = vec![self.tool_pose(&zero).map_err(kin)?.translation.vector];
+        for _ in 0..samples {
+            let q = self.random_q(&mut rng);
+            points.push(self.tool_pose(&q).map_err(kin)?.translation.vector);
+        }
+        // Bădoiu–Clarkson: move towards the farthest point by 1/(i+1); converges to the
+        // minimum enclosing ball.
+        let mut c: Vector3<f64> = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
+        let farthest = |c: &Vector3<f64>| {
+            points
+                .iter()
+                .max_by(|a, b| (*a - c).norm().total_cmp(&(*b - c).norm()))
+                .copied()
+                .unwrap_or(*c)
+        };
+        for i in 1..=400 {
+            let f = farthest(&c);
+            c += (f - c) / (i as f64 + 1.0);
+        }
+        let radius = (farthest(&c) - c).norm();
+        if radius.is_nan() || radius <= 0.0 {
+            return Err(MeetpointError::Invalid {
+                what: "arm",
+                reason: "the tool does not move, so the arm has no reach".into(),
+            });
+        }
+        Ok(Sphere::new(Point3::from(c), radius))
+    }
+}

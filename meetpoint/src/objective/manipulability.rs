@@ -1,0 +1,95 @@
+//! Loss of manipulability of both arms, with its analytic gradient from the Jacobian.
+
+use nalgebra::{DMatrix, Matrix6xX, Vector3};
+
+use super::{Evaluation, Objective};
+
+/// Below this Gram determinant an arm counts as singular (its term is clamped, no gradient).
+const SINGULAR_DET: f64 = 1e-24;
+
+/// `ln` of Yoshikawa's manipulability `sqrt(det G)` with `G = J Jᵀ` (dof ≥ 6) or `Jᵀ J`
+/// (dof < 6, e.g. planar arms), and its gradient with respect to the joints, written into
+/// `grad` when given.
+///
+/// The derivative of the Jacobian comes from its own columns (all joints revolute or
+/// prismatic): with `ωᵢ` the angular and `vᵢ` the linear part of column i,
+/// `∂vᵢ/∂q_k = ω_min(i,k) × v_max(i,k)` and `∂ωᵢ/∂q_k = ω_k × ωᵢ` for `k < i`, else 0. Then
+/// `∂ ln sqrt(det G) / ∂q_k = Σ (A ∘ H_k)` with `A = G⁻¹ J` (or `J G⁻¹`).
+pub(crate) fn log_manipulability(j: &Matrix6xX<f64>, grad: Option<&mut [f64]>) -> f64 {
+    let n = j.ncols();
+    let jd = DMatrix::from_column_slice(6, n, j.as_slice());
+    let wide = n >= 6;
+    let gram = if wide {
+        &jd * jd.transpose()
+    } else {
+        jd.transpose() * &jd
+    };
+    let Some(chol) = gram.clone().cholesky() else {
+        if let Some(g) = grad {
+            g.fill(0.0);
+        }
+        return 0.5 * SINGULAR_DET.ln();
+    };
+    let det = chol.determinant();
+    if det.is_nan() || det <= SINGULAR_DET {
+        if let Some(g) = grad {
+            g.fill(0.0);
+        }
+        return 0.5 * SINGULAR_DET.ln();
+    }
+    if let Some(g) = grad {
+        let inv = chol.inverse();
+        let a = if wide { &inv * &jd } else { &jd * &inv };
+        let col = |c: usize| -> (Vector3<f64>, Vector3<f64>) {
+            (
+                j.fixed_view::<3, 1>(0, c).into_owned(),
+                j.fixed_view::<3, 1>(3, c).into_owned(),
+            )
+        };
+        for (k, gk) in g.iter_mut().enumerate().take(n) {
+            let mut s = 0.0;
+            for i in 0..n {
+                let (lo, hi) = (i.min(k), i.max(k));
+                let hv = col(lo).1.cross(&col(hi).0);
+                let hw = if k < i {
+                    col(k).1.cross(&col(i).1)
+                } else {
+                    Vector3::zeros()
+                };
+                for r in 0..3 {
+                    s += a[(r, i)] * hv[r] + a[(r + 3, i)] * hw[r];
+                }
+            }
+            *gk = s;
+        }
+    }
+    0.5 * det.ln()
+}
+
+/// `−weight · (ln w_giver + ln w_taker)`.
+pub(crate) struct ManipulabilityLoss {
+    pub weight: f64,
+}
+
+impl Objective for ManipulabilityLoss {
+    fn add(&self, eval: &Evaluation, grad: Option<&mut [f64]>) -> f64 {
+        let n1 = eval.n1;
+        match grad {
+            Some(g) => {
+                let mut g1 = vec![0.0; n1];
+                let mut g2 = vec![0.0; g.len() - n1];
+                let v = log_manipulability(&eval.giver_jacobian, Some(&mut g1))
+                    + log_manipulability(&eval.taker_jacobian, Some(&mut g2));
+                for (gi, d) in g.iter_mut().zip(g1.iter().chain(&g2)) {
+                    *gi -= self.weight * d;
+                }
+                -self.weight * v
+            }
+            None => {
+                -self.weight
+                    * (log_manipulability(&eval.giver_jacobian, None)
+                        + log_manipulability(&eval.taker_jacobian, None))
+            }
+        }
+    }
+}

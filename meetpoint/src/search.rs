@@ -1,0 +1,527 @@
+//! The search: candidates (analytic, then sampled in the shared workspace), IK seeds at each,
+//! refinement, verification, and the explanation when nothing is found.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::fmt;
+
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::{GuessError, MeetpointError};
+use crate::feasibility::{MeetPoint, Rejection, verify};
+use crate::guess::{Candidate, CandidateKind, Lens, Sphere};
+use crate::objective::{Cost, Evaluation, GuessDistance, LimitProximity, ManipulabilityLoss};
+use crate::options::MeetpointOptions;
+use crate::problem::HandoverProblem;
+use crate::solver;
+
+/// Why no (or fewer than the requested) meet points were found: how many candidates failed
+/// which constraint. Each candidate is counted once, under the first check it failed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Explanation {
+    /// The reach spheres do not overlap at all (then there are no candidates).
+    pub disjoint: Option<GuessError>,
+    /// Candidate points considered.
+    pub candidates: usize,
+    /// Candidates outside the overlap of the arms' reachability maps (no overlap there).
+    pub no_overlap: usize,
+    /// Candidates below the support surface (plus clearance).
+    pub below_support: usize,
+    /// Candidates inside a keep-out box.
+    pub in_keep_out: usize,
+    /// Candidates where no orientation gave both arms an IK solution satisfying the
+    /// relation, or where no refined pose met the relation and the joint limits.
+    pub orientation_unreachable: usize,
+    /// Candidates whose poses were all too near a singularity.
+    pub near_singular: usize,
+    /// Candidates whose poses all failed the clearance check.
+    pub collision: usize,
+    /// The blocking bodies named by the clearance check, with their counts.
+    pub collision_bodies: BTreeMap<String, usize>,
+    /// Candidates skipped because a meet point already found lies within the minimum
+    /// separation.
+    pub duplicates: usize,
+}
+
+impl fmt::Display for Explanation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(e) = &self.disjoint {
+            return write!(f, "no overlap: {e}");
+        }
+        write!(
+            f,
+            "{} candidates: {} outside the maps' overlap, {} below the support, {} in a keep-out box, \
+             {} orientation unreachable, {} near a singularity, {} in collision",
+            self.candidates,
+            self.no_overlap,
+            self.below_support,
+            self.in_keep_out,
+            self.orientation_unreachable,
+            self.near_singular,
+            self.collision
+        )?;
+        for (body, n) in &self.collision_bodies {
+            write!(f, " ({n} with {body})")?;
+        }
+        Ok(())
+    }
+}
+
+/// The result of a search: the meet points found (best first) and what happened to the
+/// other candidates. No meet point is an outcome, not an error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Verified meet points, lowest cost first, pairwise at least the minimum separation
+    /// apart.
+    pub meet_points: Vec<MeetPoint>,
+    /// The candidates that failed, by reason.
+    pub explanation: Explanation,
+}
+
+impl Outcome {
+    /// The best meet point, if any.
+    pub fn best(&self) -> Option<&MeetPoint> {
+        self.meet_points.first()
+    }
+
+    /// Whether nothing was found.
+    pub fn is_none(&self) -> bool {
+        self.meet_points.is_empty()
+    }
+}
+
+/// The best meet point: [`k_best`] with `k = 1`.
+pub fn solve(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+) -> Result<Outcome, MeetpointError> {
+    k_best(problem, 1, options)
+}
+
+/// The analytic candidates of a problem: the caller's guess (if any), then the lens's
+/// ([`Lens::candidates`] with the options' circle points), or the smaller sphere's centre when
+/// one reach sphere lies inside the other. Disjoint spheres: [`GuessError::Disjoint`].
+pub fn analytic_candidates(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+) -> Result<Vec<Candidate>, GuessError> {
+    let mut out = Vec::new();
+    if let Some(g) = problem.guess {
+        out.push(Candidate {
+            point: g,
+            kind: CandidateKind::Given,
+        });
+    }
+    match Lens::new(problem.giver.reach, problem.taker.reach) {
+        Ok(lens) => out.extend(lens.candidates(
+            problem.support.as_ref(),
+            options.circle_points,
+            options.circle_fraction,
+        )),
+        Err(GuessError::Nested { .. }) => {
+            let inner = inner_sphere(&problem.giver.reach, &problem.taker.reach);
+            out.push(Candidate {
+                point: inner.centre,
+                kind: CandidateKind::InnerCentre,
+            });
+        }
+        Err(e) => return Err(e),
+    }
+    Ok(out)
+}
+
+fn inner_sphere(a: &Sphere, b: &Sphere) -> Sphere {
+    if a.radius <= b.radius { *a } else { *b }
+}
+
+/// Up to `k` distinct meet points (object positions at least
+/// [`MeetpointOptions::min_separation`] apart), lowest cost first: the analytic candidates
+/// first, then points sampled in the shared workspace, pre-filtered (support, keep-out boxes,
+/// reachability maps) and ranked (maps' scores and recorded manipulability where given, else
+/// depth inside both reach spheres), each refined from several IK seeds with the best verified
+/// result kept; at most [`MeetpointOptions::max_candidates`] candidates are refined.
+///
+/// Errors are for bad input only (NaN, bad options, failing kinematics); "nothing found" is an
+/// [`Outcome`] with an [`Explanation`].
+pub fn k_best(
+    problem: &HandoverProblem<'_>,
+    k: usize,
+    options: &MeetpointOptions,
+) -> Result<Outcome, MeetpointError> {
+    problem.check()?;
+    options.check()?;
+    if k == 0 {
+        return Err(MeetpointError::Invalid {
+            what: "k",
+            reason: "at least one meet point must be asked for".into(),
+        });
+    }
+    let mut explanation = Explanation::default();
+    let analytic = match analytic_candidates(problem, options) {
+        Ok(c) => c,
+        Err(e @ GuessError::Disjoint { .. }) => {
+            explanation.disjoint = Some(e);
+            return Ok(Outcome {
+                meet_points: Vec::new(),
+                explanation,
+            });
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let mut found: Vec<MeetPoint> = Vec::new();
+    let mut refined = 0usize;
+    let mut run = |candidates: Vec<Candidate>,
+                   found: &mut Vec<MeetPoint>,
+                   explanation: &mut Explanation|
+     -> Result<(), MeetpointError> {
+        for c in candidates {
+            if found.len() >= k || refined >= options.max_candidates {
+                break;
+            }
+            explanation.candidates += 1;
+            if !prefilter(problem, &c.point, explanation) {
+                continue;
+            }
+            if found
+                .iter()
+                .any(|m| (m.position() - c.point).norm() < options.min_separation)
+            {
+                explanation.duplicates += 1;
+                continue;
+            }
+            refined += 1;
+            match best_at(problem, options, c, refined as u64)? {
+                Ok(mp) => {
+                    if found
+                        .iter()
+                        .all(|m| (m.position() - mp.position()).norm() >= options.min_separation)
+                    {
+                        found.push(mp);
+                    } else {
+                        explanation.duplicates += 1;
+                    }
+                }
+                Err(r) => count(explanation, r),
+            }
+        }
+        Ok(())
+    };
+    run(analytic, &mut found, &mut explanation)?;
+    if found.len() < k {
+        let sampled = sampled_candidates(problem, options);
+        run(sampled, &mut found, &mut explanation)?;
+    }
+    found.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+    Ok(Outcome {
+        meet_points: found,
+        explanation,
+    })
+}
+
+fn count(explanation: &mut Explanation, r: Rejection) {
+    match r {
+        Rejection::Kinematics | Rejection::OutsideLimits | Rejection::Relation => {
+            explanation.orientation_unreachable += 1
+        }
+        Rejection::BelowSupport => explanation.below_support += 1,
+        Rejection::InKeepOut => explanation.in_keep_out += 1,
+        Rejection::NearSingular => explanation.near_singular += 1,
+        Rejection::Collision(body) => {
+            explanation.collision += 1;
+            if let Some(b) = body {
+                *explanation.collision_bodies.entry(b).or_default() += 1;
+            }
+        }
+    }
+}
+
+/// Support, keep-out and reachability-map checks of a candidate point (counted when failed).
+fn prefilter(problem: &HandoverProblem<'_>, p: &Point3<f64>, e: &mut Explanation) -> bool {
+    if problem.giver.map_score(p) <= 0.0 || problem.taker.map_score(p) <= 0.0 {
+        e.no_overlap += 1;
+        return false;
+    }
+    if problem.support.is_some_and(|s| !s.allows(p)) {
+        e.below_support += 1;
+        return false;
+    }
+    if problem.in_keep_out(p) {
+        e.in_keep_out += 1;
+        return false;
+    }
+    true
+}
+
+/// Points sampled uniformly in the shared workspace (the lens, or the smaller ball), those
+/// that pass the cheap checks ranked best first.
+fn sampled_candidates(problem: &HandoverProblem<'_>, options: &MeetpointOptions) -> Vec<Candidate> {
+    let (a, b) = (problem.giver.reach, problem.taker.reach);
+    let lo = (a.centre.coords - Vector3::repeat(a.radius))
+        .sup(&(b.centre.coords - Vector3::repeat(b.radius)));
+    let mut hi = (a.centre.coords + Vector3::repeat(a.radius))
+        .inf(&(b.centre.coords + Vector3::repeat(b.radius)));
+    let mut lo = lo;
+    if let Some(s) = problem.support {
+        lo.z = lo.z.max(s.min_z());
+    }
+    hi = hi.sup(&lo);
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ 0x5A4D_504C_4553);
+    let mut points: Vec<(f64, Point3<f64>)> = Vec::new();
+    let mut tries = 0usize;
+    while points.len() < options.samples && tries < options.samples * 50 {
+        tries += 1;
+        let p = Point3::from(Vector3::from_fn(|i, _| {
+            if hi[i] > lo[i] {
+                rng.random_range(lo[i]..hi[i])
+            } else {
+                lo[i]
+            }
+        }));
+        if !(a.contains(&p) && b.contains(&p)) {
+            continue;
+        }
+        if problem.support.is_some_and(|s| !s.allows(&p)) || problem.in_keep_out(&p) {
+            continue;
+        }
+        let score = problem.giver.map_score(&p) * problem.taker.map_score(&p);
+        if score <= 0.0 {
+            continue;
+        }
+        let rank = if problem.giver.reach_map.is_some() || problem.taker.reach_map.is_some() {
+            score
+                * (1.0 + problem.giver.map_manipulability(&p))
+                * (1.0 + problem.taker.map_manipulability(&p))
+        } else {
+            // Depth inside both spheres, relative to the radii.
+            let da = 1.0 - (p - a.centre).norm() / a.radius;
+            let db = 1.0 - (p - b.centre).norm() / b.radius;
+            da.min(db)
+        };
+        points.push((rank, p));
+    }
+    points.sort_by(|x, y| y.0.total_cmp(&x.0));
+    points
+        .into_iter()
+        .map(|(_, point)| Candidate {
+            point,
+            kind: CandidateKind::Sampled,
+        })
+        .collect()
+}
+
+/// A rotation whose z axis is `dir` and whose y axis is world z projected off `dir` (world x
+/// when `dir` is vertical), turned by `roll` about `dir`.
+fn frame(dir: &Vector3<f64>, roll: f64) -> UnitQuaternion<f64> {
+    let z = dir.normalize();
+    let mut y = Vector3::z() - z * z.z;
+    if y.norm() < 1e-6 {
+        y = Vector3::x() - z * z.x;
+    }
+    let y = y.normalize();
+    let x = y.cross(&z);
+    let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
+    UnitQuaternion::from_rotation_matrix(&r)
+        * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), roll)
+}
+
+/// Approach directions of the giver: along the line between the reach centres first, then
+/// points of a spherical Fibonacci lattice nearest to it.
+fn directions(problem: &HandoverProblem<'_>, count: usize) -> Vec<Vector3<f64>> {
+    let axis = problem.taker.reach.centre - problem.giver.reach.centre;
+    let u = if axis.norm() > 1e-9 {
+        axis.normalize()
+    } else {
+        Vector3::x()
+    };
+    let n = (count * 4).max(16);
+    let golden = PI * (3.0 - 5.0f64.sqrt());
+    let mut lattice: Vec<Vector3<f64>> = (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden * i as f64;
+            Vector3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect();
+    lattice.sort_by(|a, b| b.dot(&u).total_cmp(&a.dot(&u)));
+    let mut out = vec![u];
+    out.extend(lattice.into_iter().take(count.saturating_sub(1)));
+    out
+}
+
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// IK seeds at a candidate: for each orientation of the giver's tool (directions × rolls),
+/// both arms' deterministic IK with the object at `p`; up to `seeds_per_candidate` pairs.
+pub(crate) fn seeds_at(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    p: &Point3<f64>,
+    salt: u64,
+) -> Result<Vec<Vec<f64>>, MeetpointError> {
+    let rel = problem.relation.taker_in_giver();
+    let grasp_inv = problem.relation.giver_grasp.inverse();
+    let mut seeds = Vec::new();
+    let giver_start = problem.giver.middle();
+    let taker_start = problem.taker.middle();
+    for (d, dir) in directions(problem, options.directions).iter().enumerate() {
+        for r in 0..options.rolls {
+            if seeds.len() >= options.seeds_per_candidate {
+                return Ok(seeds);
+            }
+            let roll = 2.0 * PI * r as f64 / options.rolls as f64;
+            let rot = frame(dir, roll);
+            let t1 = Isometry3::from_parts(
+                Translation3::from(p.coords - rot * grasp_inv.translation.vector),
+                rot,
+            );
+            let t2 = t1 * rel;
+            let rng_seed =
+                mix(options.seed ^ mix(salt.wrapping_mul(1 << 20) + (d * 64 + r) as u64));
+            let Some(q1) = ik(problem, true, &t1, &giver_start, options, rng_seed)? else {
+                continue;
+            };
+            let Some(q2) = ik(problem, false, &t2, &taker_start, options, rng_seed ^ 1)? else {
+                continue;
+            };
+            let mut x = q1;
+            x.extend(q2);
+            seeds.push(x);
+        }
+    }
+    Ok(seeds)
+}
+
+fn ik(
+    problem: &HandoverProblem<'_>,
+    giver: bool,
+    tool: &Isometry3<f64>,
+    start: &[f64],
+    options: &MeetpointOptions,
+    rng_seed: u64,
+) -> Result<Option<Vec<f64>>, MeetpointError> {
+    let (arm, name) = if giver {
+        (&problem.giver, "giver")
+    } else {
+        (&problem.taker, "taker")
+    };
+    let target = arm.base.inverse() * tool * arm.tool.inverse();
+    match arm
+        .kinematics
+        .inverse_restarts(&target, start, options.ik_attempts, rng_seed)
+    {
+        Ok(q) => Ok(Some(q)),
+        Err(
+            kinematics::KinematicsError::NoIkSolution { .. }
+            | kinematics::KinematicsError::Solver { .. }
+            | kinematics::KinematicsError::OutsideLimits { .. },
+        ) => Ok(None),
+        Err(source) => Err(MeetpointError::Kinematics { arm: name, source }),
+    }
+}
+
+/// The cost of a verified pose (what the refinement minimised).
+fn cost_of(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    target: Point3<f64>,
+    x: &[f64],
+) -> f64 {
+    let w = options.weights;
+    let cost = Cost {
+        terms: vec![
+            Box::new(GuessDistance {
+                target,
+                weight: w.guess,
+            }),
+            Box::new(LimitProximity {
+                giver: problem.giver.kinematics.joint_limits().to_vec(),
+                taker: problem.taker.kinematics.joint_limits().to_vec(),
+                weight: w.limits,
+            }),
+            Box::new(ManipulabilityLoss {
+                weight: w.manipulability,
+            }),
+        ],
+    };
+    Evaluation::new(problem, x).map_or(f64::INFINITY, |e| cost.value(&e, None))
+}
+
+/// Re-solves the taker's IK at the pose the relation requires (from its current joints), to
+/// remove what residual the optimiser left.
+fn polish(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    x: &[f64],
+) -> Option<Vec<f64>> {
+    let n1 = problem.giver.dof();
+    let (q1, q2) = x.split_at(n1);
+    let t1 = problem.giver.tool_pose(q1).ok()?;
+    let t2 = t1 * problem.relation.taker_in_giver();
+    let q = ik(problem, false, &t2, q2, options, 0).ok()??;
+    let mut out = q1.to_vec();
+    out.extend(q);
+    Some(out)
+}
+
+/// The best verified meet point refined from the seeds at one candidate, or why none.
+fn best_at(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    candidate: Candidate,
+    salt: u64,
+) -> Result<Result<MeetPoint, Rejection>, MeetpointError> {
+    let seeds = seeds_at(problem, options, &candidate.point, salt)?;
+    if seeds.is_empty() {
+        return Ok(Err(Rejection::Relation));
+    }
+    let mut best: Option<MeetPoint> = None;
+    let mut last_rejection = Rejection::Relation;
+    for seed in &seeds {
+        let mut tries = solver::refine(problem, options, candidate.point, seed);
+        // The seed itself is a valid fallback: the refinement never makes things worse.
+        tries.push(seed.clone());
+        for x in tries {
+            let verified = match verify(problem, options, &x, candidate) {
+                Err(Rejection::Relation) => match polish(problem, options, &x) {
+                    Some(p) => verify(problem, options, &p, candidate),
+                    None => Err(Rejection::Relation),
+                },
+                other => other,
+            };
+            match verified {
+                Ok(mut mp) => {
+                    let mut xv = mp.q_giver.clone();
+                    xv.extend_from_slice(&mp.q_taker);
+                    mp.cost = cost_of(problem, options, candidate.point, &xv);
+                    if best.as_ref().is_none_or(|b| mp.cost < b.cost) {
+                        best = Some(mp);
+                    }
+                }
+                Err(r) => last_rejection = worse(last_rejection, r),
+            }
+        }
+    }
+    Ok(best.ok_or(last_rejection))
+}
+
+/// Of two rejections, the one that says more (a pose that got as far as the clearance check
+/// says more than one that missed the relation).
+fn worse(a: Rejection, b: Rejection) -> Rejection {
+    fn rank(r: &Rejection) -> u8 {
+        match r {
+            Rejection::Kinematics | Rejection::OutsideLimits | Rejection::Relation => 0,
+            Rejection::BelowSupport | Rejection::InKeepOut => 1,
+            Rejection::NearSingular => 2,
+            Rejection::Collision(_) => 3,
+        }
+    }
+    if rank(&b) > rank(&a) { b } else { a }
+}

@@ -1,0 +1,233 @@
+//! The refinement as one constrained problem over both arms' joints, solved with SLSQP.
+//!
+//! Variables: `x = [q_giver; q_taker]` (the object's pose follows from the giver's tool, so it
+//! is not a variable of its own). The `slsqp` crate takes inequality constraints `c(x) <= 0`
+//! only, so each of the six relation equalities `h(x) = 0` becomes the pair `h <= ε`,
+//! `−h <= ε` with a tolerance ε far below the verification's (a constraint that the arms
+//! satisfy identically, such as the out-of-plane rows of two planar arms, is then never
+//! active, so it cannot make the linearised constraints degenerate). Then: the object above
+//! the support, outside every keep-out box, and the clearance at least the margin (a smooth
+//! clearance check only, gradient by forward differences). Bounds: the joint limits. Cost:
+//! [`GuessDistance`] + [`LimitProximity`] + [`ManipulabilityLoss`], with analytic gradients.
+
+use std::cell::RefCell;
+use std::f64::consts::PI;
+
+use nalgebra::Point3;
+use slsqp::StopTols;
+
+use crate::objective::{Cost, Evaluation, GuessDistance, LimitProximity, ManipulabilityLoss};
+use crate::options::MeetpointOptions;
+use crate::problem::{HandoverProblem, HandoverState};
+
+/// Slack of each relation equality inside the optimiser (metres, or the rotation residual's
+/// unit, ~radians).
+const EQUALITY_SLACK: f64 = 1e-7;
+/// Clearances above this count as this much (so `∞` stays finite in the optimiser).
+const CLEARANCE_CAP: f64 = 1.0;
+/// Forward-difference step of the clearance gradient (radians).
+const FD_STEP: f64 = 1e-6;
+
+type Constraint<'c> = Box<dyn Fn(&[f64], Option<&mut [f64]>, &mut ()) -> f64 + 'c>;
+
+struct Evaluator<'p, 'a> {
+    problem: &'p HandoverProblem<'a>,
+    cache: RefCell<Option<Evaluation>>,
+    failed: RefCell<bool>,
+}
+
+impl Evaluator<'_, '_> {
+    /// Runs `f` on the evaluation at `x` (computed once per distinct `x`); `fallback` when
+    /// the kinematics fail.
+    fn with<T>(&self, x: &[f64], fallback: T, f: impl FnOnce(&Evaluation) -> T) -> T {
+        let fresh = self.cache.borrow().as_ref().is_none_or(|e| e.x != x);
+        if fresh {
+            match Evaluation::new(self.problem, x) {
+                Ok(e) => *self.cache.borrow_mut() = Some(e),
+                Err(_) => {
+                    *self.failed.borrow_mut() = true;
+                    return fallback;
+                }
+            }
+        }
+        match self.cache.borrow().as_ref() {
+            Some(e) => f(e),
+            None => fallback,
+        }
+    }
+
+    fn clearance_at(&self, x: &[f64]) -> f64 {
+        let Some(check) = self.problem.clearance else {
+            return CLEARANCE_CAP;
+        };
+        let n1 = self.problem.giver.dof();
+        let (q1, q2) = x.split_at(n1);
+        let Ok(t1) = self.problem.giver.tool_pose(q1) else {
+            return -CLEARANCE_CAP;
+        };
+        let object = self.problem.relation.object_from_giver(&t1);
+        let c = check.clearance(&HandoverState {
+            q_giver: q1,
+            q_taker: q2,
+            object: &object,
+        });
+        if c.is_nan() {
+            -CLEARANCE_CAP
+        } else {
+            c.clamp(-CLEARANCE_CAP, CLEARANCE_CAP)
+        }
+    }
+}
+
+pub(crate) fn refine(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    target: Point3<f64>,
+    seed: &[f64],
+) -> Vec<Vec<f64>> {
+    let ev = Evaluator {
+        problem,
+        cache: RefCell::new(None),
+        failed: RefCell::new(false),
+    };
+    let w = options.weights;
+    let cost = Cost {
+        terms: vec![
+            Box::new(GuessDistance {
+                target,
+                weight: w.guess,
+            }),
+            Box::new(LimitProximity {
+                giver: problem.giver.kinematics.joint_limits().to_vec(),
+                taker: problem.taker.kinematics.joint_limits().to_vec(),
+                weight: w.limits,
+            }),
+            Box::new(ManipulabilityLoss {
+                weight: w.manipulability,
+            }),
+        ],
+    };
+    let n = seed.len();
+    let objective = |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
+        ev.with(x, 1e6, |e| cost.value(e, grad))
+    };
+
+    let mut cons: Vec<Constraint<'_>> = Vec::new();
+    let ev_ref = &ev;
+    for row in 0..6 {
+        for sign in [1.0, -1.0] {
+            cons.push(Box::new(
+                move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
+                    ev_ref.with(x, 1.0, |e| {
+                        if let Some(g) = grad {
+                            for (c, gc) in g.iter_mut().enumerate() {
+                                *gc = sign * e.residual_jacobian[(row, c)];
+                            }
+                        }
+                        sign * e.residual[row] - EQUALITY_SLACK
+                    })
+                },
+            ));
+        }
+    }
+    if let Some(support) = problem.support {
+        let min_z = support.min_z();
+        cons.push(Box::new(
+            move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
+                ev_ref.with(x, 1.0, |e| {
+                    if let Some(g) = grad {
+                        g.fill(0.0);
+                        for (c, gc) in g.iter_mut().enumerate().take(e.n1) {
+                            *gc = -e.object_position_jacobian[(2, c)];
+                        }
+                    }
+                    min_z - e.object_position().z
+                })
+            },
+        ));
+    }
+    for aabb in &problem.keep_out {
+        cons.push(Box::new(
+            move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
+                ev_ref.with(x, 1.0, |e| {
+                    let (d, dd) = aabb.signed_distance(&e.object_position());
+                    if let Some(g) = grad {
+                        g.fill(0.0);
+                        let j = e.object_position_jacobian.transpose() * dd;
+                        for (gc, jc) in g.iter_mut().zip(j.iter()) {
+                            *gc = -jc;
+                        }
+                    }
+                    -d
+                })
+            },
+        ));
+    }
+    if problem.clearance.is_some_and(|c| c.is_smooth()) {
+        let margin = options.margin;
+        cons.push(Box::new(
+            move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
+                let c0 = ev_ref.clearance_at(x);
+                if let Some(g) = grad {
+                    let mut xp = x.to_vec();
+                    for i in 0..x.len() {
+                        xp[i] = x[i] + FD_STEP;
+                        g[i] = -(ev_ref.clearance_at(&xp) - c0) / FD_STEP;
+                        xp[i] = x[i];
+                    }
+                }
+                margin - c0
+            },
+        ));
+    }
+
+    let limits = problem
+        .giver
+        .kinematics
+        .joint_limits()
+        .iter()
+        .chain(problem.taker.kinematics.joint_limits());
+    let bounds: Vec<(f64, f64)> = limits
+        .zip(seed)
+        .map(|(l, s)| {
+            let lo = if l.lower.is_finite() {
+                l.lower
+            } else {
+                s - 2.0 * PI
+            };
+            let hi = if l.upper.is_finite() {
+                l.upper
+            } else {
+                s + 2.0 * PI
+            };
+            (lo, hi)
+        })
+        .collect();
+    // The seed must lie within the bounds for SLSQP.
+    let x0: Vec<f64> = seed
+        .iter()
+        .zip(&bounds)
+        .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
+        .collect();
+    let tols = StopTols {
+        ftol_rel: 1e-9,
+        ftol_abs: 1e-12,
+        xtol_rel: 0.0,
+        xtol_abs: vec![1e-9; n],
+    };
+    let x = match slsqp::minimize(
+        objective,
+        &x0,
+        &bounds,
+        &cons,
+        (),
+        options.max_evaluations,
+        Some(tols),
+    ) {
+        Ok((_, x, _)) | Err((_, x, _)) => x,
+    };
+    if *ev.failed.borrow() || !x.iter().all(|v| v.is_finite()) {
+        return Vec::new();
+    }
+    vec![x]
+}
