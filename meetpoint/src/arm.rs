@@ -27,6 +27,10 @@ pub struct Arm<'a> {
     pub reach: Sphere,
     /// A reachability map of the chain's tip (base frame), to rank sampled candidates.
     pub reach_map: Option<&'a ReachabilityMap>,
+    /// The plane the tool moves in, as a point and a unit normal (world frame), for a planar
+    /// arm: then sampled candidates lie in it. Found by [`Arm::new`] from the sampled tool
+    /// positions (their covariance has a zero eigenvalue).
+    pub plane: Option<(Point3<f64>, Vector3<f64>)>,
 }
 
 impl fmt::Debug for Arm<'_> {
@@ -37,6 +41,7 @@ impl fmt::Debug for Arm<'_> {
             .field("tool", &self.tool)
             .field("reach", &self.reach)
             .field("reach_map", &self.reach_map.is_some())
+            .field("plane", &self.plane)
             .finish()
     }
 }
@@ -62,8 +67,9 @@ impl<'a> Arm<'a> {
             tool,
             reach: Sphere::new(Point3::from(base.translation.vector), 1.0),
             reach_map: None,
+            plane: None,
         };
-        arm.reach = arm.estimate_reach(REACH_SAMPLES, 0)?;
+        (arm.reach, arm.plane) = arm.estimate_reach(REACH_SAMPLES, 0)?;
         Ok(arm)
     }
 
@@ -91,6 +97,7 @@ impl<'a> Arm<'a> {
             tool,
             reach,
             reach_map: None,
+            plane: None,
         })
     }
 
@@ -190,7 +197,12 @@ impl<'a> Arm<'a> {
         }
     }
 
-    fn estimate_reach(&self, samples: usize, seed: u64) -> Result<Sphere, MeetpointError> {
+    #[allow(clippy::type_complexity)]
+    fn estimate_reach(
+        &self,
+        samples: usize,
+        seed: u64,
+    ) -> Result<(Sphere, Option<(Point3<f64>, Vector3<f64>)>), MeetpointError> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let kin = |source| MeetpointError::Kinematics { arm: "arm", source };
         let zero: Vec<f64> = self
@@ -225,6 +237,26 @@ impl<'a> Arm<'a> {
                 reason: "the tool does not move, so the arm has no reach".into(),
             });
         }
-        Ok(Sphere::new(Point3::from(c), radius))
+        // A planar workspace: the sampled positions' covariance has a (numerically) zero
+        // eigenvalue.
+        let mean: Vector3<f64> = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
+        let cov = points
+            .iter()
+            .map(|p| (p - mean) * (p - mean).transpose())
+            .sum::<Matrix3<f64>>()
+            / points.len() as f64;
+        let eig = cov.symmetric_eigen();
+        let (i, smallest) = eig
+            .eigenvalues
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(i, v)| (i, *v))
+            .unwrap_or((0, 1.0));
+        let plane = (smallest <= 1e-12 * radius * radius).then(|| {
+            let n: Vector3<f64> = eig.eigenvectors.column(i).into_owned();
+            (Point3::from(mean), n.normalize())
+        });
+        Ok((Sphere::new(Point3::from(c), radius), plane))
     }
 }

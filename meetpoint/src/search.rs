@@ -268,17 +268,29 @@ fn sampled_candidates(problem: &HandoverProblem<'_>, options: &MeetpointOptions)
     }
     hi = hi.sup(&lo);
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ 0x5A4D_504C_4553);
+    // Two planar arms in one plane: sample in it.
+    let plane = match (problem.giver.plane, problem.taker.plane) {
+        (Some((p1, n1)), Some((p2, n2)))
+            if n1.cross(&n2).norm() < 1e-6 && (p2 - p1).dot(&n1).abs() < 1e-6 =>
+        {
+            Some((p1, n1))
+        }
+        _ => None,
+    };
     let mut points: Vec<(f64, Point3<f64>)> = Vec::new();
     let mut tries = 0usize;
     while points.len() < options.samples && tries < options.samples * 50 {
         tries += 1;
-        let p = Point3::from(Vector3::from_fn(|i, _| {
+        let mut p = Point3::from(Vector3::from_fn(|i, _| {
             if hi[i] > lo[i] {
                 rng.random_range(lo[i]..hi[i])
             } else {
                 lo[i]
             }
         }));
+        if let Some((o, n)) = plane {
+            p -= n * (p - o).dot(&n);
+        }
         if !(a.contains(&p) && b.contains(&p)) {
             continue;
         }
