@@ -1,0 +1,184 @@
+//! Alternatives when the first meet point is blocked, explanations when there is none, and
+//! determinism.
+
+mod common;
+
+use common::*;
+use meetpoint::{
+    Aabb, Arm, Clearance, CollisionCheck, HandoverProblem, HandoverState, MeetpointOptions,
+    Relation, Support, k_best, solve,
+};
+use nalgebra::{Isometry3, Point3, Vector3};
+
+fn panda_pair(chain: &kinematics::Chain, distance: f64) -> HandoverProblem<'_> {
+    let giver = Arm::new(chain, Isometry3::identity(), Isometry3::identity()).unwrap();
+    let taker = Arm::new(
+        chain,
+        Isometry3::new(
+            Vector3::new(distance, 0.0, 0.0),
+            Vector3::z() * std::f64::consts::PI,
+        ),
+        Isometry3::identity(),
+    )
+    .unwrap();
+    HandoverProblem::new(
+        giver,
+        taker,
+        Relation::facing(Isometry3::identity(), 0.05).unwrap(),
+    )
+    .with_support(Support {
+        height: 0.0,
+        clearance: 0.1,
+    })
+}
+
+#[test]
+fn a_keep_out_box_over_the_first_meet_point_gives_another() {
+    let chain = panda();
+    let p = panda_pair(&chain, 0.9);
+    let options = MeetpointOptions::default();
+    let first = solve(&p, &options).unwrap();
+    let mp = first.best().expect("a first meet point").clone();
+    check_fk(&p, &chain, &chain, &mp);
+    let c = mp.position();
+    let keep_out = Aabb::new(c - Vector3::repeat(0.08), c + Vector3::repeat(0.08));
+    let blocked = p.clone().with_keep_out(keep_out);
+    let out = k_best(&blocked, 3, &options).unwrap();
+    assert_eq!(out.meet_points.len(), 3, "{}", out.explanation);
+    for m in &out.meet_points {
+        check_fk(&blocked, &chain, &chain, m);
+        assert!(!keep_out.contains(&m.position()));
+    }
+    // The analytic centre lay in the box: counted, not refined.
+    assert!(out.explanation.in_keep_out >= 1, "{:?}", out.explanation);
+}
+
+struct Wall;
+
+impl Clearance for Wall {
+    fn clearance(&self, _: &HandoverState<'_>) -> f64 {
+        -1.0
+    }
+    fn blocking_body(&self, _: &HandoverState<'_>) -> Option<String> {
+        Some("wall".into())
+    }
+}
+
+#[test]
+fn nothing_clear_is_an_outcome_that_counts_the_collisions() {
+    let chain = panda();
+    let wall = Wall;
+    let p = panda_pair(&chain, 0.9).with_clearance(&wall);
+    let options = MeetpointOptions {
+        max_candidates: 6,
+        samples: 50,
+        ..MeetpointOptions::default()
+    };
+    let out = k_best(&p, 2, &options).unwrap();
+    assert!(out.is_none());
+    let e = &out.explanation;
+    assert!(e.collision >= 4, "{e:?}");
+    assert_eq!(e.collision_bodies.get("wall"), Some(&e.collision));
+    assert!(e.to_string().contains("with wall"));
+    // A boolean check works the same (applied after the refinement).
+    let never = CollisionCheck(|_: &HandoverState<'_>| false);
+    let q = panda_pair(&chain, 0.9).with_clearance(&never);
+    let out = k_best(&q, 1, &options).unwrap();
+    assert!(out.is_none() && out.explanation.collision >= 4);
+}
+
+#[test]
+fn a_support_above_the_reach_counts_below_support() {
+    let chain = panda();
+    let mut p = panda_pair(&chain, 0.9);
+    p.support = Some(Support {
+        height: 3.0,
+        clearance: 0.0,
+    });
+    let out = solve(&p, &MeetpointOptions::default()).unwrap();
+    assert!(out.is_none());
+    // Every analytic candidate is below; no sampled one survives.
+    assert_eq!(out.explanation.candidates, out.explanation.below_support);
+}
+
+#[test]
+fn disjoint_arms_are_an_outcome_with_the_typed_reason() {
+    let chain = panda();
+    let p = panda_pair(&chain, 3.0);
+    let out = solve(&p, &MeetpointOptions::default()).unwrap();
+    assert!(out.is_none());
+    match out.explanation.disjoint {
+        Some(meetpoint::GuessError::Disjoint {
+            distance,
+            reach_sum,
+        }) => {
+            assert!(distance > reach_sum);
+            assert!((reach_sum - p.giver.reach.radius - p.taker.reach.radius).abs() < 1e-12);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn unreachable_orientations_are_counted() {
+    // Two planar arms whose relation asks for the taker's closing direction to leave the
+    // plane: no orientation is reachable anywhere.
+    let chain = planar();
+    let [b1, b2] = planar_bases();
+    let giver = Arm::new(&chain, b1, planar_tool()).unwrap();
+    let taker = Arm::new(&chain, b2, planar_tool()).unwrap();
+    let relation = Relation::facing_with_roll(Isometry3::identity(), 0.05, 0.5).unwrap();
+    let p = HandoverProblem::new(giver, taker, relation);
+    let options = MeetpointOptions {
+        max_candidates: 5,
+        ..MeetpointOptions::default()
+    };
+    let out = solve(&p, &options).unwrap();
+    assert!(out.is_none());
+    assert_eq!(
+        out.explanation.orientation_unreachable, 5,
+        "{:?}",
+        out.explanation
+    );
+}
+
+#[test]
+fn determinism_for_a_seed() {
+    let chain = panda();
+    let p = panda_pair(&chain, 1.0);
+    for seed in [0, 9] {
+        let o = MeetpointOptions {
+            seed,
+            ..MeetpointOptions::default()
+        };
+        let a = k_best(&p, 3, &o).unwrap();
+        let b = k_best(&p, 3, &o).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.meet_points.len(), 3);
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error_not_a_panic() {
+    let chain = panda();
+    let p = panda_pair(&chain, 0.9).with_guess(Point3::new(f64::NAN, 0.0, 0.5));
+    assert!(matches!(
+        solve(&p, &MeetpointOptions::default()),
+        Err(meetpoint::MeetpointError::NotFinite { .. })
+    ));
+    let p = panda_pair(&chain, 0.9);
+    let bad = MeetpointOptions {
+        position_tolerance: f64::NAN,
+        ..MeetpointOptions::default()
+    };
+    assert!(solve(&p, &bad).is_err());
+    assert!(k_best(&p, 0, &MeetpointOptions::default()).is_err());
+    assert!(
+        Arm::new(
+            &chain,
+            Isometry3::translation(f64::INFINITY, 0.0, 0.0),
+            Isometry3::identity()
+        )
+        .is_err()
+    );
+}
