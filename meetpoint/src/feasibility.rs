@@ -5,7 +5,7 @@
 use nalgebra::{Isometry3, Point3};
 
 use crate::guess::Candidate;
-use crate::objective::log_manipulability;
+use crate::objective::manipulability;
 use crate::options::MeetpointOptions;
 use crate::problem::{HandoverProblem, HandoverState};
 
@@ -95,10 +95,7 @@ pub(crate) fn verify(
     if problem.in_keep_out(&p) {
         return Err(Rejection::InKeepOut);
     }
-    let manipulability = [
-        log_manipulability(&j1, None).exp(),
-        log_manipulability(&j2, None).exp(),
-    ];
+    let manipulability = [manipulability(&j1), manipulability(&j2)];
     if manipulability
         .iter()
         .any(|&m| m.is_nan() || m < options.min_manipulability)

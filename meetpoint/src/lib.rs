@@ -32,6 +32,7 @@ pub use arm::Arm;
 pub use error::{GuessError, MeetpointError};
 pub use feasibility::MeetPoint;
 pub use guess::{Candidate, CandidateKind, Lens, Lens2, Sphere, Support};
+pub use objective::manipulability;
 pub use options::{MeetpointOptions, SolverKind, Weights};
 pub use problem::{Aabb, Clearance, CollisionCheck, HandoverProblem, HandoverState};
 pub use relation::Relation;

@@ -182,3 +182,38 @@ fn bad_input_is_a_typed_error_not_a_panic() {
         .is_err()
     );
 }
+
+#[test]
+fn reachability_maps_prefilter_the_candidates() {
+    use kinematics::{ReachabilityMap, ReachabilityOptions};
+    let chain = panda();
+    let map = ReachabilityMap::build(
+        &chain,
+        &ReachabilityOptions {
+            voxel_size: 0.2,
+            directions: 8,
+            rolls: 2,
+            ..ReachabilityOptions::default()
+        },
+    )
+    .unwrap();
+    let mut p = panda_pair(&chain, 1.0);
+    p.giver = p.giver.clone().with_map(&map);
+    p.taker = p.taker.clone().with_map(&map);
+    // A guess behind the giver, far outside the taker's map: no overlap there.
+    let behind = p.giver.reach.centre - Vector3::x() * (0.9 * p.giver.reach.radius);
+    assert_eq!(p.taker.map_score(&behind), 0.0);
+    let p = p.with_guess(behind);
+    let options = MeetpointOptions {
+        max_candidates: 20,
+        ..MeetpointOptions::default()
+    };
+    let out = k_best(&p, 6, &options).unwrap();
+    assert!(out.explanation.no_overlap >= 1, "{:?}", out.explanation);
+    assert!(out.meet_points.len() >= 3, "{}", out.explanation);
+    for m in &out.meet_points {
+        check_fk(&p, &chain, &chain, m);
+        assert!(p.giver.map_score(&m.candidate.point) > 0.0);
+        assert!(p.taker.map_score(&m.candidate.point) > 0.0);
+    }
+}

@@ -66,6 +66,21 @@ pub(crate) fn log_manipulability(j: &Matrix6xX<f64>, grad: Option<&mut [f64]>) -
     0.5 * det.ln()
 }
 
+/// Yoshikawa's manipulability `sqrt(det G)` of a 6 × n Jacobian, `G = J Jᵀ` for n ≥ 6 and
+/// `Jᵀ J` otherwise (0 below a determinant of 1e-24). [`MeetPoint::manipulability`] is this
+/// measure of each arm's tool Jacobian ([`Arm::tool_jacobian`]).
+///
+/// [`MeetPoint::manipulability`]: crate::MeetPoint::manipulability
+/// [`Arm::tool_jacobian`]: crate::Arm::tool_jacobian
+pub fn manipulability(jacobian: &Matrix6xX<f64>) -> f64 {
+    let l = log_manipulability(jacobian, None);
+    if l <= 0.5 * SINGULAR_DET.ln() {
+        0.0
+    } else {
+        l.exp()
+    }
+}
+
 /// `−weight · (ln w_giver + ln w_taker)`.
 pub(crate) struct ManipulabilityLoss {
     pub weight: f64,

@@ -7,7 +7,10 @@ mod manipulability;
 
 pub(crate) use guess::GuessDistance;
 pub(crate) use limits::LimitProximity;
-pub(crate) use manipulability::{ManipulabilityLoss, log_manipulability};
+pub(crate) use manipulability::ManipulabilityLoss;
+#[cfg(test)]
+use manipulability::log_manipulability;
+pub use manipulability::manipulability;
 
 use kinematics::KinematicsError;
 use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix6xX, Point3, Vector3};

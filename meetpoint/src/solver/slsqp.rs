@@ -210,10 +210,10 @@ pub(crate) fn refine(
         .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
         .collect();
     let tols = StopTols {
-        ftol_rel: 1e-9,
-        ftol_abs: 1e-12,
+        ftol_rel: 1e-6,
+        ftol_abs: 1e-9,
         xtol_rel: 0.0,
-        xtol_abs: vec![1e-9; n],
+        xtol_abs: vec![1e-7; n],
     };
     let x = match slsqp::minimize(
         objective,

@@ -1,0 +1,224 @@
+//! Meet-point benchmark (a `relay bench meetpoint`-style run): random arm pairs on one table,
+//! `meetpoint::solve` against the sampling baseline of multi-arm planners (random points and
+//! orientations in the lens, IK for both arms until both succeed), in the same process.
+//!
+//!   cargo run --release -p meetpoint --example bench -- --pairs 50 --seed 1
+//!       [--seeds N] [--evaluations N] [--ik-only] [--w-guess W] [--w-limits W]
+//!       [--w-manipulability W]
+//!
+//! One JSON line per pair type: `{"pair","pairs","feasible","found","success_rate",
+//! "false_none","median_ms","p95_ms","baseline_success_rate","baseline_median_ms"}`.
+//! `feasible` counts the pairs where either method found a verified handover (a lower bound of
+//! the truth: there is no dense ground truth here); `false_none` the pairs where the baseline
+//! found one and `solve` did not; `median_min_manipulability` the median over the pairs of
+//! the smaller of the two arms' manipulability at the returned pose (what the optimisation
+//! buys), for both methods.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use kinematics::Chain;
+use meetpoint::{
+    Arm, HandoverProblem, Lens, MeetpointOptions, Relation, SolverKind, Support, manipulability,
+    solve,
+};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const BASELINE_BUDGET: Duration = Duration::from_millis(200);
+
+fn chain(name: &str) -> Chain {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/robots");
+    let (file, base, tip) = match name {
+        "panda" => ("panda.urdf", "panda_link0", "panda_hand_tcp"),
+        "jaco2" => (
+            "jaco2_7dof.urdf",
+            "j2s7s300_link_base",
+            "j2s7s300_end_effector",
+        ),
+        _ => ("lrmate200ic.urdf", "base_link", "tool0"),
+    };
+    Chain::from_urdf_file(dir.join(file), base, tip).expect("shipped URDF")
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let i = ((v.len() - 1) as f64 * p).round() as usize;
+    v[i]
+}
+
+/// Random points (above the support) and random orientations in the lens, IK for the giver
+/// and then the taker (the relation fixes the taker's pose), until both succeed or the budget
+/// runs out. Returns the smaller of the two arms' manipulability at the first success.
+fn baseline(problem: &HandoverProblem<'_>, support: &Support, rng: &mut ChaCha8Rng) -> Option<f64> {
+    let Ok(lens) = Lens::new(problem.giver.reach, problem.taker.reach) else {
+        return None;
+    };
+    let (a, b) = (lens.first, lens.second);
+    let lo = (a.centre.coords - Vector3::repeat(a.radius))
+        .sup(&(b.centre.coords - Vector3::repeat(b.radius)));
+    let hi = (a.centre.coords + Vector3::repeat(a.radius))
+        .inf(&(b.centre.coords + Vector3::repeat(b.radius)));
+    let rel = problem.relation.taker_in_giver();
+    let grasp_inv = problem.relation.giver_grasp.inverse();
+    let start = Instant::now();
+    let mut k = 0u64;
+    while start.elapsed() < BASELINE_BUDGET {
+        k += 1;
+        let p = Point3::from(Vector3::from_fn(|i, _| {
+            if hi[i] > lo[i] {
+                rng.random_range(lo[i]..hi[i])
+            } else {
+                lo[i]
+            }
+        }));
+        if !lens.contains(&p) || !support.allows(&p) {
+            continue;
+        }
+        // A uniform random rotation (normalised Gaussian quaternion).
+        let q = nalgebra::Quaternion::new(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
+        let rot = UnitQuaternion::from_quaternion(q);
+        let t1 = Isometry3::from_parts(
+            Translation3::from(p.coords - rot * grasp_inv.translation.vector),
+            rot,
+        );
+        let t2 = t1 * rel;
+        let solve_arm = |arm: &Arm<'_>, t: &Isometry3<f64>, seed: u64| {
+            let target = arm.base.inverse() * t * arm.tool.inverse();
+            let q = arm
+                .kinematics
+                .inverse_restarts(&target, &arm.middle(), 4, seed)
+                .ok()?;
+            Some(manipulability(&arm.tool_jacobian(&q).ok()?.1))
+        };
+        if let Some(m1) = solve_arm(&problem.giver, &t1, k)
+            && let Some(m2) = solve_arm(&problem.taker, &t2, k ^ 1)
+        {
+            return Some(m1.min(m2));
+        }
+    }
+    None
+}
+
+fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+    // Box-Muller.
+    let u1: f64 = rng.random_range(1e-12..1.0);
+    let u2: f64 = rng.random_range(0.0..1.0);
+    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str, default: u64| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    let pairs = arg("--pairs", 20) as usize;
+    let seed = arg("--seed", 1);
+    let defaults = MeetpointOptions::default();
+    let farg = |name: &str, default: f64| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(default)
+    };
+    let weights = meetpoint::Weights {
+        guess: farg("--w-guess", defaults.weights.guess),
+        limits: farg("--w-limits", defaults.weights.limits),
+        manipulability: farg("--w-manipulability", defaults.weights.manipulability),
+    };
+    let seeds = arg("--seeds", defaults.seeds_per_candidate as u64) as usize;
+    let evaluations = arg("--evaluations", defaults.max_evaluations as u64) as usize;
+    let solver = if args.iter().any(|a| a == "--ik-only") {
+        SolverKind::IkOnly
+    } else {
+        SolverKind::Slsqp
+    };
+    let support = Support {
+        height: 0.0,
+        clearance: 0.05,
+    };
+    for (ga, ta) in [
+        ("panda", "panda"),
+        ("panda", "jaco2"),
+        ("panda", "lrmate"),
+        ("jaco2", "lrmate"),
+    ] {
+        let (gc, tc) = (chain(ga), chain(ta));
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (mut found, mut feasible, mut false_none, mut base_found) = (0, 0, 0, 0);
+        let (mut ms, mut base_ms) = (Vec::new(), Vec::new());
+        let (mut manip, mut base_manip) = (Vec::new(), Vec::new());
+        for i in 0..pairs {
+            let d = rng.random_range(0.3..1.6);
+            let dir = rng.random_range(-PI..PI);
+            let b1 = Isometry3::new(
+                Vector3::new(0.0, 0.0, rng.random_range(0.0..0.2)),
+                Vector3::z() * rng.random_range(-PI..PI),
+            );
+            let b2 = Isometry3::new(
+                Vector3::new(d * dir.cos(), d * dir.sin(), rng.random_range(0.0..0.2)),
+                Vector3::z() * rng.random_range(-PI..PI),
+            );
+            let giver = Arm::new(&gc, b1, Isometry3::identity()).expect("arm");
+            let taker = Arm::new(&tc, b2, Isometry3::identity()).expect("arm");
+            let relation = Relation::facing(Isometry3::identity(), 0.05).expect("relation");
+            let problem = HandoverProblem::new(giver, taker, relation).with_support(support);
+            let options = MeetpointOptions {
+                seed: i as u64,
+                solver,
+                weights,
+                seeds_per_candidate: seeds,
+                max_evaluations: evaluations,
+                ..MeetpointOptions::default()
+            };
+            let t = Instant::now();
+            let ours = solve(&problem, &options).expect("valid input");
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+            let t = Instant::now();
+            let theirs = baseline(&problem, &support, &mut rng);
+            base_ms.push(t.elapsed().as_secs_f64() * 1e3);
+            if let Some(mp) = ours.best() {
+                manip.push(mp.manipulability[0].min(mp.manipulability[1]));
+            }
+            if let Some(m) = theirs {
+                base_manip.push(m);
+            }
+            let theirs = theirs.is_some();
+            let ok = !ours.is_none();
+            found += usize::from(ok);
+            base_found += usize::from(theirs);
+            feasible += usize::from(ok || theirs);
+            false_none += usize::from(theirs && !ok);
+        }
+        let rate = |n: usize| {
+            if feasible == 0 {
+                0.0
+            } else {
+                n as f64 / feasible as f64
+            }
+        };
+        let median = percentile(&mut ms.clone(), 0.5);
+        let p95 = percentile(&mut ms, 0.95);
+        println!(
+            "{{\"pair\":\"{ga}-{ta}\",\"pairs\":{pairs},\"feasible\":{feasible},\"found\":{found},\
+             \"success_rate\":{:.3},\"false_none\":{false_none},\"median_ms\":{median:.2},\
+             \"p95_ms\":{p95:.2},\"baseline_success_rate\":{:.3},\"baseline_median_ms\":{:.2},\
+             \"median_min_manipulability\":{:.4},\"baseline_median_min_manipulability\":{:.4}}}",
+            rate(found),
+            rate(base_found),
+            percentile(&mut base_ms, 0.5),
+            percentile(&mut manip, 0.5),
+            percentile(&mut base_manip, 0.5),
+        );
+    }
+}
