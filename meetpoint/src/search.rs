@@ -440,7 +440,7 @@ fn ik(
 }
 
 /// The cost of a verified pose (what the refinement minimised).
-fn cost_of(
+pub(crate) fn cost_of(
     problem: &HandoverProblem<'_>,
     options: &MeetpointOptions,
     target: Point3<f64>,

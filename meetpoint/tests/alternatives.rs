@@ -217,3 +217,19 @@ fn reachability_maps_prefilter_the_candidates() {
         assert!(p.taker.map_score(&m.candidate.point) > 0.0);
     }
 }
+
+#[test]
+fn every_alternative_stays_above_a_high_support() {
+    let chain = panda();
+    let mut p = panda_pair(&chain, 0.9);
+    p.support = Some(Support {
+        height: 0.4,
+        clearance: 0.05,
+    });
+    let out = k_best(&p, 3, &MeetpointOptions::default()).unwrap();
+    assert!(!out.is_none(), "{}", out.explanation);
+    for m in &out.meet_points {
+        check_fk(&p, &chain, &chain, m);
+        assert!(m.position().z >= 0.45);
+    }
+}

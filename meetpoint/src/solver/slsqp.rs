@@ -22,7 +22,13 @@ use crate::problem::{HandoverProblem, HandoverState};
 
 /// Slack of each relation equality inside the optimiser (metres, or the rotation residual's
 /// unit, ~radians).
-const EQUALITY_SLACK: f64 = 1e-7;
+const EQUALITY_SLACK: f64 = 1e-6;
+/// Largest relation residual (per row) of an iterate that [`refine`] keeps as a result, ten
+/// times below the default verification tolerances.
+const KEPT_RESIDUAL: [f64; 6] = [1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-4];
+/// How far inside its inequality constraints (support, keep-out, clearance) the optimiser is
+/// asked to stay, so that its last iterate passes the exact checks of the verification.
+const INEQUALITY_MARGIN: f64 = 1e-6;
 /// Clearances above this count as this much (so `∞` stays finite in the optimiser).
 const CLEARANCE_CAP: f64 = 1.0;
 /// Forward-difference step of the clearance gradient (radians).
@@ -108,8 +114,35 @@ pub(crate) fn refine(
         ],
     };
     let n = seed.len();
+    // The best iterate that meets the constraints to the kept tolerances. NLopt's SLSQP
+    // returns the best point that meets every constraint exactly (tolerance 0 in the `slsqp`
+    // crate), which is often an early one, since the iterates converge onto the constraint
+    // boundaries from either side.
+    let best: RefCell<Option<(f64, Vec<f64>)>> = RefCell::new(None);
+    let feasible = |e: &Evaluation| {
+        e.residual
+            .iter()
+            .zip(KEPT_RESIDUAL)
+            .all(|(r, tol)| r.abs() <= tol)
+            && problem
+                .support
+                .is_none_or(|s| e.object_position().z >= s.min_z())
+            && problem
+                .keep_out
+                .iter()
+                .all(|b| b.signed_distance(&e.object_position()).0 >= 0.0)
+    };
     let objective = |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
-        ev.with(x, 1e6, |e| cost.value(e, grad))
+        ev.with(x, 1e6, |e| {
+            let f = cost.value(e, grad);
+            if feasible(e)
+                && best.borrow().as_ref().is_none_or(|(bf, _)| f < *bf)
+                && (problem.clearance.is_none() || ev.clearance_at(x) >= options.margin)
+            {
+                *best.borrow_mut() = Some((f, x.to_vec()));
+            }
+            f
+        })
     };
 
     let mut cons: Vec<Constraint<'_>> = Vec::new();
@@ -131,7 +164,7 @@ pub(crate) fn refine(
         }
     }
     if let Some(support) = problem.support {
-        let min_z = support.min_z();
+        let min_z = support.min_z() + INEQUALITY_MARGIN;
         cons.push(Box::new(
             move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
                 ev_ref.with(x, 1.0, |e| {
@@ -158,13 +191,13 @@ pub(crate) fn refine(
                             *gc = -jc;
                         }
                     }
-                    -d
+                    INEQUALITY_MARGIN - d
                 })
             },
         ));
     }
     if problem.clearance.is_some_and(|c| c.is_smooth()) {
-        let margin = options.margin;
+        let margin = options.margin + INEQUALITY_MARGIN;
         cons.push(Box::new(
             move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
                 let c0 = ev_ref.clearance_at(x);
@@ -226,8 +259,134 @@ pub(crate) fn refine(
     ) {
         Ok((_, x, _)) | Err((_, x, _)) => x,
     };
-    if *ev.failed.borrow() || !x.iter().all(|v| v.is_finite()) {
+    if *ev.failed.borrow() {
         return Vec::new();
     }
-    vec![x]
+    let mut out: Vec<Vec<f64>> = best.into_inner().map(|(_, b)| b).into_iter().collect();
+    if x.iter().all(|v| v.is_finite()) && out.first() != Some(&x) {
+        out.push(x);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arm::Arm;
+    use crate::feasibility::verify;
+    use crate::guess::{Candidate, CandidateKind, Support};
+    use crate::problem::Aabb;
+    use crate::relation::Relation;
+    use crate::search::{cost_of, seeds_at};
+    use kinematics::Chain;
+    use nalgebra::{Isometry3, Vector3};
+
+    fn panda() -> Chain {
+        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+        Chain::from_urdf_file(urdf, "panda_link0", "panda_hand_tcp").unwrap()
+    }
+
+    fn pair(chain: &Chain) -> HandoverProblem<'_> {
+        let giver = Arm::new(chain, Isometry3::identity(), Isometry3::identity()).unwrap();
+        let taker = Arm::new(
+            chain,
+            Isometry3::new(Vector3::new(0.9, 0.0, 0.0), Vector3::z() * PI),
+            Isometry3::identity(),
+        )
+        .unwrap();
+        HandoverProblem::new(
+            giver,
+            taker,
+            Relation::facing(Isometry3::identity(), 0.05).unwrap(),
+        )
+    }
+
+    /// Refines from seeds at `start` towards `target`, which the constraints forbid; returns
+    /// the object position of the lowest-cost verified result of each seed (as the search
+    /// keeps it).
+    fn refine_towards(
+        problem: &HandoverProblem<'_>,
+        start: Point3<f64>,
+        target: Point3<f64>,
+    ) -> Vec<Point3<f64>> {
+        let options = MeetpointOptions {
+            max_evaluations: 300,
+            ..MeetpointOptions::default()
+        };
+        let seeds = seeds_at(problem, &options, &start, 1).unwrap();
+        assert!(!seeds.is_empty());
+        let candidate = Candidate {
+            point: start,
+            kind: CandidateKind::Given,
+        };
+        let mut out = Vec::new();
+        for seed in &seeds {
+            let best = refine(problem, &options, target, seed)
+                .into_iter()
+                .filter_map(|x| {
+                    let mp = verify(problem, &options, &x, candidate).ok()?;
+                    Some((cost_of(problem, &options, target, &x), mp.position()))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            out.extend(best.map(|(_, p)| p));
+        }
+        out
+    }
+
+    /// The guess term pulls the object 15 cm below the support; the support constraint holds
+    /// it on the surface (active) and the relation stays within tolerance.
+    #[test]
+    fn the_support_constraint_binds() {
+        let chain = panda();
+        let problem = pair(&chain).with_support(Support {
+            height: 0.4,
+            clearance: 0.05,
+        });
+        let got = refine_towards(
+            &problem,
+            Point3::new(0.45, 0.0, 0.55),
+            Point3::new(0.45, 0.0, 0.30),
+        );
+        assert!(got.len() >= 2, "{got:?}");
+        for p in &got {
+            assert!(p.z >= 0.45, "{p:?}");
+            assert!(p.z < 0.45 + 1e-3, "not on the surface: {p:?}");
+        }
+    }
+
+    /// The guess term pulls the object into a keep-out box; the refined poses end on its
+    /// surface, outside.
+    #[test]
+    fn the_keep_out_constraint_binds() {
+        let chain = panda();
+        let b = Aabb::new(Point3::new(0.35, -0.3, 0.0), Point3::new(0.55, 0.3, 0.45));
+        let problem = pair(&chain).with_keep_out(b);
+        let got = refine_towards(
+            &problem,
+            Point3::new(0.45, 0.0, 0.6),
+            Point3::new(0.45, 0.0, 0.35),
+        );
+        assert!(got.len() >= 2, "{got:?}");
+        for p in &got {
+            let (d, _) = b.signed_distance(p);
+            assert!((0.0..1e-3).contains(&d), "{p:?} at {d}");
+        }
+    }
+
+    /// A smooth clearance (the object's height above 0.5 m) binds like the support.
+    #[test]
+    fn the_clearance_constraint_binds() {
+        let chain = panda();
+        let above = |s: &crate::problem::HandoverState<'_>| s.object.translation.z - 0.5;
+        let problem = pair(&chain).with_clearance(&above);
+        let got = refine_towards(
+            &problem,
+            Point3::new(0.45, 0.0, 0.6),
+            Point3::new(0.45, 0.0, 0.35),
+        );
+        assert!(got.len() >= 2, "{got:?}");
+        for p in &got {
+            assert!(p.z >= 0.5 && p.z < 0.5 + 1e-3, "{p:?}");
+        }
+    }
 }
