@@ -26,6 +26,16 @@ pub trait Kinematics {
     /// The 6 x dof geometric Jacobian at `q` (rows vx vy vz wx wy wz, base frame, tip origin).
     fn jacobian_at(&self, q: &[f64]) -> Result<Matrix6xX<f64>, KinematicsError>;
 
+    /// The tip pose and the Jacobian at `q` in one call (the default calls
+    /// [`Kinematics::forward`] and [`Kinematics::jacobian_at`]; [`Chain`] uses its pure-Rust
+    /// copy of the kinematics, which matches KDL's to 1e-12, without a lock or FFI call).
+    fn forward_with_jacobian(
+        &self,
+        q: &[f64],
+    ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
+        Ok((self.forward(q)?, self.jacobian_at(q)?))
+    }
+
     /// Joint values within the limits that reach `target`, starting from `seed`.
     fn inverse(&self, target: &Isometry3<f64>, seed: &[f64]) -> Result<Vec<f64>, KinematicsError>;
 
@@ -61,6 +71,16 @@ impl Kinematics for Chain {
 
     fn jacobian_at(&self, q: &[f64]) -> Result<Matrix6xX<f64>, KinematicsError> {
         self.jacobian(q)
+    }
+
+    fn forward_with_jacobian(
+        &self,
+        q: &[f64],
+    ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
+        self.check_joint_vector("q", q)?;
+        let mut jac = Matrix6xX::zeros(Chain::dof(self));
+        let tip = self.native().fk_jacobian(q, &mut jac);
+        Ok((tip, jac))
     }
 
     fn inverse(&self, target: &Isometry3<f64>, seed: &[f64]) -> Result<Vec<f64>, KinematicsError> {
@@ -138,6 +158,13 @@ mod tests {
         assert_eq!(k.joint_limits()[0].upper, 1.0);
         assert_eq!(tip_x(k, &[0.0]), 1.0);
         assert_eq!(k.jacobian_at(&[0.2]).unwrap(), c.jacobian(&[0.2]).unwrap());
+        let (pose, jac) = k.forward_with_jacobian(&[0.2]).unwrap();
+        assert!(
+            (pose.translation.vector - c.fk(&[0.2]).unwrap().translation.vector).norm() < 1e-12
+        );
+        assert!((jac - c.jacobian(&[0.2]).unwrap()).amax() < 1e-12);
+        assert!(k.forward_with_jacobian(&[f64::NAN]).is_err());
+        assert!(k.forward_with_jacobian(&[0.0, 0.0]).is_err());
         let target = c.fk(&[0.5]).unwrap();
         let q = k.inverse(&target, &[0.0]).unwrap();
         assert!((q[0] - 0.5).abs() < 1e-4, "{q:?}");

@@ -47,11 +47,11 @@ impl fmt::Debug for Arm<'_> {
 }
 
 /// Number of joint samples of the reach estimate.
-const REACH_SAMPLES: usize = 4000;
+const REACH_SAMPLES: usize = 3000;
 
 impl<'a> Arm<'a> {
     /// An arm whose reach sphere is estimated from the kinematics: the tool positions at
-    /// 4000 seeded random joint vectors (plus the zero vector), and the smallest ball around
+    /// 3000 seeded random joint vectors (plus the zero vector), and the smallest ball around
     /// them (Bădoiu–Clarkson iterations), so the centre lands near the shoulder. A sampled
     /// estimate, slightly inside the true reach; use [`Arm::with_reach`] to give one.
     pub fn new(
@@ -123,8 +123,7 @@ impl<'a> Arm<'a> {
         &self,
         q: &[f64],
     ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
-        let tip = self.kinematics.forward(q)?;
-        let local = self.kinematics.jacobian_at(q)?;
+        let (tip, local) = self.kinematics.forward_with_jacobian(q)?;
         let r: Matrix3<f64> = self.base.rotation.to_rotation_matrix().into_inner();
         let world_tip = self.base * tip;
         let offset: Vector3<f64> = world_tip.rotation * self.tool.translation.vector;
@@ -226,7 +225,7 @@ impl<'a> Arm<'a> {
                 .copied()
                 .unwrap_or(*c)
         };
-        for i in 1..=400 {
+        for i in 1..=200 {
             let f = farthest(&c);
             c += (f - c) / (i as f64 + 1.0);
         }
