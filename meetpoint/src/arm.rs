@@ -219,11 +219,14 @@ impl<'a> Arm<'a> {
         // minimum enclosing ball.
         let mut c: Vector3<f64> = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
         let farthest = |c: &Vector3<f64>| {
-            points
-                .iter()
-                .max_by(|a, b| (*a - c).norm().total_cmp(&(*b - c).norm()))
-                .copied()
-                .unwrap_or(*c)
+            let mut best = (-1.0, *c);
+            for p in &points {
+                let d = (p - c).norm_squared();
+                if d > best.0 {
+                    best = (d, *p);
+                }
+            }
+            best.1
         };
         for i in 1..=200 {
             let f = farthest(&c);

@@ -233,3 +233,45 @@ fn every_alternative_stays_above_a_high_support() {
         assert!(m.position().z >= 0.45);
     }
 }
+
+#[test]
+fn two_grasps_of_the_object_fix_the_relation() {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let chain = panda();
+    let mut p = panda_pair(&chain, 0.9);
+    // The giver holds a 10 cm box from the top, the taker from the side (+y face, 5 cm out).
+    let top = Isometry3::new(Vector3::new(0.0, 0.0, 0.05), Vector3::x() * PI);
+    let side = Isometry3::new(Vector3::new(0.0, 0.05, 0.0), Vector3::x() * FRAC_PI_2);
+    p.relation = Relation::from_grasps(top, side).unwrap();
+    let out = k_best(&p, 2, &MeetpointOptions::default()).unwrap();
+    assert_eq!(out.meet_points.len(), 2, "{}", out.explanation);
+    for m in &out.meet_points {
+        check_fk(&p, &chain, &chain, m);
+        // The grasps, seen from the object.
+        let g1 = m.object.inverse() * m.tool_giver;
+        let g2 = m.object.inverse() * m.tool_taker;
+        assert!((g1.translation.vector - top.translation.vector).norm() < 1e-9);
+        assert!((g2.translation.vector - side.translation.vector).norm() < 2e-4);
+        assert!(g2.rotation.angle_to(&side.rotation) < 1e-3);
+    }
+}
+
+#[test]
+fn a_reach_sphere_inside_the_other_uses_the_inner_ball() {
+    let chain = panda();
+    let p = panda_pair(&chain, 0.9);
+    // A giver restricted (by the caller) to a 25 cm ball well inside the taker's reach.
+    let inner = meetpoint::Sphere::new(Point3::new(0.45, 0.0, 0.45), 0.25);
+    let giver = Arm::with_reach(&chain, p.giver.base, p.giver.tool, inner).unwrap();
+    let q = HandoverProblem { giver, ..p };
+    let cands = meetpoint::analytic_candidates(&q, &MeetpointOptions::default()).unwrap();
+    assert_eq!(cands.len(), 1);
+    assert_eq!(cands[0].kind, meetpoint::CandidateKind::InnerCentre);
+    let out = k_best(&q, 3, &MeetpointOptions::default()).unwrap();
+    assert_eq!(out.meet_points.len(), 3, "{}", out.explanation);
+    for m in &out.meet_points {
+        check_fk(&q, &chain, &chain, m);
+        // Candidates come from the inner ball (the refinement may move a little beyond).
+        assert!(inner.contains(&m.candidate.point));
+    }
+}
