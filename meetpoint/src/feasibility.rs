@@ -53,6 +53,8 @@ pub(crate) enum Rejection {
     InKeepOut,
     NearSingular,
     Collision(Option<String>),
+    /// Verified, but within the minimum separation of a meet point already found.
+    Duplicate,
 }
 
 /// Checks `x = [q_giver; q_taker]`; `Ok` carries everything but the cost and candidate.

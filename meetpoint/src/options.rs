@@ -16,21 +16,23 @@ pub enum SolverKind {
 /// Weights of the cost terms (all dimensionless multipliers).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Weights {
-    /// Squared distance of the object from the candidate point, per m² (default: 10).
+    /// Squared distance of the object from the candidate point, per m² (default: 1).
     pub guess: f64,
     /// Joint-limit proximity: mean squared normalised offset from the middle of each
     /// joint's range, per arm (default: 0.1).
     pub limits: f64,
-    /// Loss of manipulability: `−ln(w)` of each arm's Yoshikawa measure (default: 0.05).
+    /// Loss of manipulability: `−ln(w)` of each arm's Yoshikawa measure (default: 0.5). With
+    /// these defaults the refined poses' smaller manipulability is 1.6–2.2 times the sampling
+    /// baseline's on random table-top pairs (`RESULTS.md`).
     pub manipulability: f64,
 }
 
 impl Default for Weights {
     fn default() -> Self {
         Weights {
-            guess: 10.0,
+            guess: 1.0,
             limits: 0.1,
-            manipulability: 0.05,
+            manipulability: 0.5,
         }
     }
 }

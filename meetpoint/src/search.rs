@@ -53,14 +53,16 @@ impl fmt::Display for Explanation {
         write!(
             f,
             "{} candidates: {} outside the maps' overlap, {} below the support, {} in a keep-out box, \
-             {} orientation unreachable, {} near a singularity, {} in collision",
+             {} orientation unreachable, {} near a singularity, {} in collision, {} near a meet \
+             point already found",
             self.candidates,
             self.no_overlap,
             self.below_support,
             self.in_keep_out,
             self.orientation_unreachable,
             self.near_singular,
-            self.collision
+            self.collision,
+            self.duplicates
         )?;
         for (body, n) in &self.collision_bodies {
             write!(f, " ({n} with {body})")?;
@@ -192,7 +194,8 @@ pub fn k_best(
                 continue;
             }
             refined += 1;
-            match best_at(problem, options, c, refined as u64)? {
+            let avoid: Vec<Point3<f64>> = found.iter().map(MeetPoint::position).collect();
+            match best_at(problem, options, c, refined as u64, &avoid)? {
                 Ok(mp) => {
                     if found
                         .iter()
@@ -225,6 +228,7 @@ fn count(explanation: &mut Explanation, r: Rejection) {
         Rejection::Kinematics | Rejection::OutsideLimits | Rejection::Relation => {
             explanation.orientation_unreachable += 1
         }
+        Rejection::Duplicate => explanation.duplicates += 1,
         Rejection::BelowSupport => explanation.below_support += 1,
         Rejection::InKeepOut => explanation.in_keep_out += 1,
         Rejection::NearSingular => explanation.near_singular += 1,
@@ -279,7 +283,7 @@ fn sampled_candidates(problem: &HandoverProblem<'_>, options: &MeetpointOptions)
     };
     let mut points: Vec<(f64, Point3<f64>)> = Vec::new();
     let mut tries = 0usize;
-    while points.len() < options.samples && tries < options.samples * 50 {
+    while points.len() < options.samples && tries < options.samples.saturating_mul(50) {
         tries += 1;
         let mut p = Point3::from(Vector3::from_fn(|i, _| {
             if hi[i] > lo[i] {
@@ -489,6 +493,7 @@ fn best_at(
     options: &MeetpointOptions,
     candidate: Candidate,
     salt: u64,
+    avoid: &[Point3<f64>],
 ) -> Result<Result<MeetPoint, Rejection>, MeetpointError> {
     let seeds = seeds_at(problem, options, &candidate.point, salt)?;
     if seeds.is_empty() {
@@ -496,8 +501,9 @@ fn best_at(
     }
     let mut best: Option<MeetPoint> = None;
     let mut last_rejection = Rejection::Relation;
+    let mut duplicate = false;
     for seed in &seeds {
-        let mut tries = solver::refine(problem, options, candidate.point, seed);
+        let mut tries = solver::refine(problem, options, candidate.point, seed, avoid);
         // The seed itself is a valid fallback: the refinement never makes things worse.
         tries.push(seed.clone());
         for x in tries {
@@ -510,6 +516,13 @@ fn best_at(
             };
             match verified {
                 Ok(mut mp) => {
+                    if avoid
+                        .iter()
+                        .any(|m| (mp.position() - m).norm() < options.min_separation)
+                    {
+                        duplicate = true;
+                        continue;
+                    }
                     let mut xv = mp.q_giver.clone();
                     xv.extend_from_slice(&mp.q_taker);
                     mp.cost = cost_of(problem, options, candidate.point, &xv);
@@ -521,7 +534,11 @@ fn best_at(
             }
         }
     }
-    Ok(best.ok_or(last_rejection))
+    match best {
+        Some(mp) => Ok(Ok(mp)),
+        None if duplicate && last_rejection == Rejection::Relation => Ok(Err(Rejection::Duplicate)),
+        None => Ok(Err(last_rejection)),
+    }
 }
 
 /// Of two rejections, the one that says more (a pose that got as far as the clearance check
@@ -530,7 +547,7 @@ fn worse(a: Rejection, b: Rejection) -> Rejection {
     fn rank(r: &Rejection) -> u8 {
         match r {
             Rejection::Kinematics | Rejection::OutsideLimits | Rejection::Relation => 0,
-            Rejection::BelowSupport | Rejection::InKeepOut => 1,
+            Rejection::BelowSupport | Rejection::InKeepOut | Rejection::Duplicate => 1,
             Rejection::NearSingular => 2,
             Rejection::Collision(_) => 3,
         }

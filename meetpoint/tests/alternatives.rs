@@ -40,8 +40,12 @@ fn a_keep_out_box_over_the_first_meet_point_gives_another() {
     let first = solve(&p, &options).unwrap();
     let mp = first.best().expect("a first meet point").clone();
     check_fk(&p, &chain, &chain, &mp);
-    let c = mp.position();
-    let keep_out = Aabb::new(c - Vector3::repeat(0.08), c + Vector3::repeat(0.08));
+    // A box over the first MP and the candidate it was refined from.
+    let (c, g) = (mp.position(), mp.candidate.point);
+    let keep_out = Aabb::new(
+        c.inf(&g) - Vector3::repeat(0.05),
+        c.sup(&g) + Vector3::repeat(0.05),
+    );
     let blocked = p.clone().with_keep_out(keep_out);
     let out = k_best(&blocked, 3, &options).unwrap();
     assert_eq!(out.meet_points.len(), 3, "{}", out.explanation);
@@ -49,7 +53,7 @@ fn a_keep_out_box_over_the_first_meet_point_gives_another() {
         check_fk(&blocked, &chain, &chain, m);
         assert!(!keep_out.contains(&m.position()));
     }
-    // The analytic centre lay in the box: counted, not refined.
+    // The first MP's candidate lies in the box: counted, not refined.
     assert!(out.explanation.in_keep_out >= 1, "{:?}", out.explanation);
 }
 

@@ -90,6 +90,7 @@ pub(crate) fn refine(
     options: &MeetpointOptions,
     target: Point3<f64>,
     seed: &[f64],
+    avoid: &[Point3<f64>],
 ) -> Vec<Vec<f64>> {
     let ev = Evaluator {
         problem,
@@ -131,6 +132,9 @@ pub(crate) fn refine(
                 .keep_out
                 .iter()
                 .all(|b| b.signed_distance(&e.object_position()).0 >= 0.0)
+            && avoid
+                .iter()
+                .all(|m| (e.object_position() - m).norm() >= options.min_separation)
     };
     let objective = |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
         ev.with(x, 1e6, |e| {
@@ -192,6 +196,27 @@ pub(crate) fn refine(
                         }
                     }
                     INEQUALITY_MARGIN - d
+                })
+            },
+        ));
+    }
+    for m in avoid {
+        let min_separation = options.min_separation + INEQUALITY_MARGIN;
+        cons.push(Box::new(
+            move |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
+                ev_ref.with(x, 1.0, |e| {
+                    let d = e.object_position() - m;
+                    let dist = d.norm();
+                    if let Some(g) = grad {
+                        g.fill(0.0);
+                        if dist > 1e-12 {
+                            let j = e.object_position_jacobian.transpose() * (d / dist);
+                            for (gc, jc) in g.iter_mut().zip(j.iter()) {
+                                *gc = -jc;
+                            }
+                        }
+                    }
+                    min_separation - dist
                 })
             },
         ));
@@ -309,8 +334,14 @@ mod tests {
         start: Point3<f64>,
         target: Point3<f64>,
     ) -> Vec<Point3<f64>> {
+        // A strong pull towards the forbidden target, so that the constraint must bind.
         let options = MeetpointOptions {
             max_evaluations: 300,
+            weights: crate::options::Weights {
+                guess: 10.0,
+                limits: 0.1,
+                manipulability: 0.05,
+            },
             ..MeetpointOptions::default()
         };
         let seeds = seeds_at(problem, &options, &start, 1).unwrap();
@@ -321,7 +352,7 @@ mod tests {
         };
         let mut out = Vec::new();
         for seed in &seeds {
-            let best = refine(problem, &options, target, seed)
+            let best = refine(problem, &options, target, seed, &[])
                 .into_iter()
                 .filter_map(|x| {
                     let mp = verify(problem, &options, &x, candidate).ok()?;
