@@ -375,7 +375,11 @@ fn mix(mut z: u64) -> u64 {
 }
 
 /// IK seeds at a candidate: for each orientation of the giver's tool (directions × rolls),
-/// both arms' deterministic IK with the object at `p`; up to `seeds_per_candidate` pairs.
+/// both arms' deterministic IK with the object at `p`; up to `seeds_per_candidate` pairs. Two
+/// passes: first one IK attempt per arm and orientation (from the middle of the joint ranges),
+/// then, if that gave too few seeds, [`MeetpointOptions::ik_attempts`] restarts for the
+/// orientations that failed, so that unreachable orientations cost little while the reachable
+/// ones are found first.
 pub(crate) fn seeds_at(
     problem: &HandoverProblem<'_>,
     options: &MeetpointOptions,
@@ -384,32 +388,49 @@ pub(crate) fn seeds_at(
 ) -> Result<Vec<Vec<f64>>, MeetpointError> {
     let rel = problem.relation.taker_in_giver();
     let grasp_inv = problem.relation.giver_grasp.inverse();
-    let mut seeds = Vec::new();
     let giver_start = problem.giver.middle();
     let taker_start = problem.taker.middle();
+    let mut orientations = Vec::new();
     for (d, dir) in directions(problem, options.directions).iter().enumerate() {
         for r in 0..options.rolls {
-            if seeds.len() >= options.seeds_per_candidate {
-                return Ok(seeds);
-            }
             let roll = 2.0 * PI * r as f64 / options.rolls as f64;
             let rot = frame(dir, roll);
             let t1 = Isometry3::from_parts(
                 Translation3::from(p.coords - rot * grasp_inv.translation.vector),
                 rot,
             );
-            let t2 = t1 * rel;
             let rng_seed =
                 mix(options.seed ^ mix(salt.wrapping_mul(1 << 20) + (d * 64 + r) as u64));
-            let Some(q1) = ik(problem, true, &t1, &giver_start, options, rng_seed)? else {
-                continue;
+            orientations.push((t1, rng_seed));
+        }
+    }
+    let mut seeds = Vec::new();
+    let mut failed = Vec::new();
+    let passes = if options.ik_attempts > 1 { 2 } else { 1 };
+    for pass in 0..passes {
+        let (todo, attempts) = if pass == 0 {
+            (std::mem::take(&mut orientations), 1)
+        } else {
+            (std::mem::take(&mut failed), options.ik_attempts)
+        };
+        for (t1, rng_seed) in todo {
+            if seeds.len() >= options.seeds_per_candidate {
+                return Ok(seeds);
+            }
+            let t2 = t1 * rel;
+            let q1 = ik(problem, true, &t1, &giver_start, attempts, rng_seed)?;
+            let q2 = match &q1 {
+                Some(_) => ik(problem, false, &t2, &taker_start, attempts, rng_seed ^ 1)?,
+                None => None,
             };
-            let Some(q2) = ik(problem, false, &t2, &taker_start, options, rng_seed ^ 1)? else {
-                continue;
-            };
-            let mut x = q1;
-            x.extend(q2);
-            seeds.push(x);
+            match (q1, q2) {
+                (Some(q1), Some(q2)) => {
+                    let mut x = q1;
+                    x.extend(q2);
+                    seeds.push(x);
+                }
+                _ => failed.push((t1, rng_seed)),
+            }
         }
     }
     Ok(seeds)
@@ -420,7 +441,7 @@ fn ik(
     giver: bool,
     tool: &Isometry3<f64>,
     start: &[f64],
-    options: &MeetpointOptions,
+    attempts: usize,
     rng_seed: u64,
 ) -> Result<Option<Vec<f64>>, MeetpointError> {
     let (arm, name) = if giver {
@@ -431,7 +452,7 @@ fn ik(
     let target = arm.base.inverse() * tool * arm.tool.inverse();
     match arm
         .kinematics
-        .inverse_restarts(&target, start, options.ik_attempts, rng_seed)
+        .inverse_restarts(&target, start, attempts, rng_seed)
     {
         Ok(q) => Ok(Some(q)),
         Err(
@@ -481,7 +502,7 @@ fn polish(
     let (q1, q2) = x.split_at(n1);
     let t1 = problem.giver.tool_pose(q1).ok()?;
     let t2 = t1 * problem.relation.taker_in_giver();
-    let q = ik(problem, false, &t2, q2, options, 0).ok()??;
+    let q = ik(problem, false, &t2, q2, options.ik_attempts, 0).ok()??;
     let mut out = q1.to_vec();
     out.extend(q);
     Some(out)
