@@ -4,7 +4,10 @@
 //!
 //!   cargo run --release -p meetpoint --example bench -- --pairs 50 --seed 1
 //!       [--seeds N] [--evaluations N] [--ik-only] [--w-guess W] [--w-limits W]
-//!       [--w-manipulability W]
+//!       [--w-manipulability W] [--hard]
+//!
+//! `--hard`: bases 1.2–1.7 m apart (thin lenses) and a 30 cm keep-out cube over the centre of
+//! the intersection circle, which blocks the analytic guess (the baseline respects it too).
 //!
 //! One JSON line per pair type: `{"pair","pairs","feasible","found","success_rate",
 //! "false_none","median_ms","p95_ms","baseline_success_rate","baseline_median_ms"}`.
@@ -20,8 +23,8 @@ use std::time::{Duration, Instant};
 
 use kinematics::Chain;
 use meetpoint::{
-    Arm, HandoverProblem, Lens, MeetpointOptions, Relation, SolverKind, Support, manipulability,
-    solve,
+    Aabb, Arm, HandoverProblem, Lens, MeetpointOptions, Relation, SolverKind, Support,
+    manipulability, solve,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -77,7 +80,7 @@ fn baseline(problem: &HandoverProblem<'_>, support: &Support, rng: &mut ChaCha8R
                 lo[i]
             }
         }));
-        if !lens.contains(&p) || !support.allows(&p) {
+        if !lens.contains(&p) || !support.allows(&p) || problem.in_keep_out(&p) {
             continue;
         }
         // A uniform random rotation (normalised Gaussian quaternion).
@@ -138,6 +141,7 @@ fn main() {
     };
     let seeds = arg("--seeds", defaults.seeds_per_candidate as u64) as usize;
     let evaluations = arg("--evaluations", defaults.max_evaluations as u64) as usize;
+    let hard = args.iter().any(|a| a == "--hard");
     let solver = if args.iter().any(|a| a == "--ik-only") {
         SolverKind::IkOnly
     } else {
@@ -159,7 +163,11 @@ fn main() {
         let (mut ms, mut base_ms) = (Vec::new(), Vec::new());
         let (mut manip, mut base_manip) = (Vec::new(), Vec::new());
         for i in 0..pairs {
-            let d = rng.random_range(0.3..1.6);
+            let d = if hard {
+                rng.random_range(1.2..1.7)
+            } else {
+                rng.random_range(0.3..1.6)
+            };
             let dir = rng.random_range(-PI..PI);
             let b1 = Isometry3::new(
                 Vector3::new(0.0, 0.0, rng.random_range(0.0..0.2)),
@@ -172,7 +180,15 @@ fn main() {
             let giver = Arm::new(&gc, b1, Isometry3::identity()).expect("arm");
             let taker = Arm::new(&tc, b2, Isometry3::identity()).expect("arm");
             let relation = Relation::facing(Isometry3::identity(), 0.05).expect("relation");
-            let problem = HandoverProblem::new(giver, taker, relation).with_support(support);
+            let mut problem = HandoverProblem::new(giver, taker, relation).with_support(support);
+            if hard && let Ok(lens) = Lens::new(problem.giver.reach, problem.taker.reach) {
+                // Block the analytic guess: a 30 cm cube over the circle centre.
+                let c = lens.circle_centre;
+                problem = problem.with_keep_out(Aabb::new(
+                    c - Vector3::repeat(0.15),
+                    c + Vector3::repeat(0.15),
+                ));
+            }
             let options = MeetpointOptions {
                 seed: i as u64,
                 solver,
@@ -185,7 +201,10 @@ fn main() {
             let ours = solve(&problem, &options).expect("valid input");
             ms.push(t.elapsed().as_secs_f64() * 1e3);
             let t = Instant::now();
-            let theirs = baseline(&problem, &support, &mut rng);
+            // Its own generator per pair, so that the pairs never depend on how many draws
+            // the baseline made (its budget is wall-clock).
+            let mut base_rng = ChaCha8Rng::seed_from_u64(seed ^ (0xBA5E << 16) ^ i as u64);
+            let theirs = baseline(&problem, &support, &mut base_rng);
             base_ms.push(t.elapsed().as_secs_f64() * 1e3);
             if let Some(mp) = ours.best() {
                 manip.push(mp.manipulability[0].min(mp.manipulability[1]));
