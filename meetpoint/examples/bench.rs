@@ -4,10 +4,11 @@
 //!
 //!   cargo run --release -p meetpoint --example bench -- --pairs 50 --seed 1
 //!       [--seeds N] [--evaluations N] [--ik-only] [--w-guess W] [--w-limits W]
-//!       [--w-manipulability W] [--hard]
+//!       [--w-manipulability W] [--hard] [--explain]
 //!
 //! `--hard`: bases 1.2–1.7 m apart (thin lenses) and a 30 cm keep-out cube over the centre of
 //! the intersection circle, which blocks the analytic guess (the baseline respects it too).
+//! `--explain`: print `solve`'s explanation for each pair it found nothing for (stderr).
 //!
 //! One JSON line per pair type: `{"pair","pairs","feasible","found","success_rate",
 //! "false_none","median_ms","p95_ms","baseline_success_rate","baseline_median_ms"}`.
@@ -213,6 +214,9 @@ fn main() {
                 base_manip.push(m);
             }
             let theirs = theirs.is_some();
+            if ours.is_none() && args.iter().any(|a| a == "--explain") {
+                eprintln!("{ga}-{ta} pair {i}: {}", ours.explanation);
+            }
             let ok = !ours.is_none();
             found += usize::from(ok);
             base_found += usize::from(theirs);

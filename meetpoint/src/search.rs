@@ -213,7 +213,7 @@ pub fn k_best(
     };
     run(analytic, &mut found, &mut explanation)?;
     if found.len() < k {
-        let sampled = sampled_candidates(problem, options);
+        let sampled = sampled_candidates(problem, options, &mut explanation);
         run(sampled, &mut found, &mut explanation)?;
     }
     found.sort_by(|a, b| a.cost.total_cmp(&b.cost));
@@ -258,9 +258,14 @@ fn prefilter(problem: &HandoverProblem<'_>, p: &Point3<f64>, e: &mut Explanation
     true
 }
 
-/// Points sampled uniformly in the shared workspace (the lens, or the smaller ball), those
-/// that pass the cheap checks ranked best first.
-fn sampled_candidates(problem: &HandoverProblem<'_>, options: &MeetpointOptions) -> Vec<Candidate> {
+/// [`MeetpointOptions::samples`] points sampled uniformly in the shared workspace (the lens, or
+/// the smaller ball), those that pass the cheap checks ranked best first; the ones that fail them are counted in the
+/// explanation.
+fn sampled_candidates(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    explanation: &mut Explanation,
+) -> Vec<Candidate> {
     let (a, b) = (problem.giver.reach, problem.taker.reach);
     let lo = (a.centre.coords - Vector3::repeat(a.radius))
         .sup(&(b.centre.coords - Vector3::repeat(b.radius)));
@@ -283,7 +288,9 @@ fn sampled_candidates(problem: &HandoverProblem<'_>, options: &MeetpointOptions)
     };
     let mut points: Vec<(f64, Point3<f64>)> = Vec::new();
     let mut tries = 0usize;
-    while points.len() < options.samples && tries < options.samples.saturating_mul(50) {
+    // `samples` points in the shared workspace, or as many as 50 × samples draws give.
+    let mut landed = 0usize;
+    while landed < options.samples && tries < options.samples.saturating_mul(50) {
         tries += 1;
         let mut p = Point3::from(Vector3::from_fn(|i, _| {
             if hi[i] > lo[i] {
@@ -298,11 +305,12 @@ fn sampled_candidates(problem: &HandoverProblem<'_>, options: &MeetpointOptions)
         if !(a.contains(&p) && b.contains(&p)) {
             continue;
         }
-        if problem.support.is_some_and(|s| !s.allows(&p)) || problem.in_keep_out(&p) {
-            continue;
-        }
+        landed += 1;
         let score = problem.giver.map_score(&p) * problem.taker.map_score(&p);
-        if score <= 0.0 {
+        if score <= 0.0 || problem.support.is_some_and(|s| !s.allows(&p)) || problem.in_keep_out(&p)
+        {
+            explanation.candidates += 1;
+            prefilter(problem, &p, explanation);
             continue;
         }
         let rank = if problem.giver.reach_map.is_some() || problem.taker.reach_map.is_some() {

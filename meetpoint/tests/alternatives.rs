@@ -279,3 +279,22 @@ fn a_reach_sphere_inside_the_other_uses_the_inner_ball() {
         assert!(inner.contains(&m.candidate.point));
     }
 }
+
+#[test]
+fn a_keep_out_box_over_the_whole_lens_is_explained() {
+    let chain = panda();
+    let p = panda_pair(&chain, 0.9).with_keep_out(Aabb::new(
+        Point3::new(-2.0, -2.0, -2.0),
+        Point3::new(3.0, 2.0, 2.0),
+    ));
+    let options = MeetpointOptions {
+        samples: 100,
+        ..MeetpointOptions::default()
+    };
+    let out = solve(&p, &options).unwrap();
+    assert!(out.is_none());
+    let e = &out.explanation;
+    // The analytic candidates and every sampled point are counted as in the box.
+    assert_eq!(e.in_keep_out, e.candidates, "{e:?}");
+    assert!(e.candidates >= 100 + 2, "{e:?}");
+}
