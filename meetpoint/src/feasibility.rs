@@ -30,7 +30,9 @@ pub struct MeetPoint {
     pub manipulability: [f64; 2],
     /// The clearance check's value (`∞` without one, or for a boolean check that passed).
     pub clearance: f64,
-    /// The refinement's cost (lower is better).
+    /// The refinement's cost at this pose (lower is better): the weighted distance from the
+    /// candidate point it was refined from, joint-limit proximity and loss of manipulability
+    /// ([`Weights`](crate::Weights)).
     pub cost: f64,
     /// The candidate point it was refined from.
     pub candidate: Candidate,
