@@ -29,6 +29,18 @@ const KEPT_RESIDUAL: [f64; 6] = [1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-4];
 /// How far inside its inequality constraints (support, keep-out, clearance) the optimiser is
 /// asked to stay, so that its last iterate passes the exact checks of the verification.
 const INEQUALITY_MARGIN: f64 = 1e-6;
+/// Constraint values in `(0, SNAP]` are reported as 0. The `slsqp` crate counts an iterate as
+/// feasible only when every constraint is `<= 0` exactly, and only then tests its tolerance
+/// stops (`ftol`, `xtol`); iterates converge onto active constraints from either side, so
+/// without this they are feasible about half the time and the run goes on to its evaluation
+/// limit. The snap is a tenth of the slack and the margin, so a snapped iterate still meets
+/// the real constraints.
+const SNAP: f64 = 1e-7;
+
+fn snap(c: f64) -> f64 {
+    if c > 0.0 && c <= SNAP { 0.0 } else { c }
+}
+
 /// Clearances above this count as this much (so `∞` stays finite in the optimiser).
 const CLEARANCE_CAP: f64 = 1.0;
 /// Forward-difference step of the clearance gradient (radians).
@@ -161,7 +173,7 @@ pub(crate) fn refine(
                                 *gc = sign * e.residual_jacobian[(row, c)];
                             }
                         }
-                        sign * e.residual[row] - EQUALITY_SLACK
+                        snap(sign * e.residual[row] - EQUALITY_SLACK)
                     })
                 },
             ));
@@ -178,7 +190,7 @@ pub(crate) fn refine(
                             *gc = -e.object_position_jacobian[(2, c)];
                         }
                     }
-                    min_z - e.object_position().z
+                    snap(min_z - e.object_position().z)
                 })
             },
         ));
@@ -195,7 +207,7 @@ pub(crate) fn refine(
                             *gc = -jc;
                         }
                     }
-                    INEQUALITY_MARGIN - d
+                    snap(INEQUALITY_MARGIN - d)
                 })
             },
         ));
@@ -216,7 +228,7 @@ pub(crate) fn refine(
                             }
                         }
                     }
-                    min_separation - dist
+                    snap(min_separation - dist)
                 })
             },
         ));
@@ -234,7 +246,7 @@ pub(crate) fn refine(
                         xp[i] = x[i];
                     }
                 }
-                margin - c0
+                snap(margin - c0)
             },
         ));
     }
