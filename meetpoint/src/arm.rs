@@ -18,7 +18,7 @@ use crate::relation::check_pose;
 #[derive(Clone)]
 pub struct Arm<'a> {
     /// FK, Jacobian and IK of the chain.
-    pub kinematics: &'a dyn Kinematics,
+    pub kinematics: &'a (dyn Kinematics + Sync),
     /// The chain's base frame in the world.
     pub base: Isometry3<f64>,
     /// The tool frame in the tip link's frame (identity: the tip link is the tool).
@@ -55,7 +55,7 @@ impl<'a> Arm<'a> {
     /// them (Bădoiu–Clarkson iterations), so the centre lands near the shoulder. A sampled
     /// estimate, slightly inside the true reach; use [`Arm::with_reach`] to give one.
     pub fn new(
-        kinematics: &'a dyn Kinematics,
+        kinematics: &'a (dyn Kinematics + Sync),
         base: Isometry3<f64>,
         tool: Isometry3<f64>,
     ) -> Result<Arm<'a>, MeetpointError> {
@@ -75,7 +75,7 @@ impl<'a> Arm<'a> {
 
     /// An arm with a given reach sphere (world frame).
     pub fn with_reach(
-        kinematics: &'a dyn Kinematics,
+        kinematics: &'a (dyn Kinematics + Sync),
         base: Isometry3<f64>,
         tool: Isometry3<f64>,
         reach: Sphere,

@@ -122,7 +122,8 @@ impl Aabb {
 }
 
 /// Everything that defines one handover: who gives, who takes, how they hold the object, and
-/// where the handover may happen.
+/// where the handover may happen. `Send + Sync` (the kinematics and the clearance check are
+/// `Sync`), so problems can be solved in parallel.
 #[derive(Clone)]
 pub struct HandoverProblem<'a> {
     /// The arm that holds the object first.
@@ -136,7 +137,7 @@ pub struct HandoverProblem<'a> {
     /// Boxes the object must stay out of.
     pub keep_out: Vec<Aabb>,
     /// The world's clearance (none: every state is clear).
-    pub clearance: Option<&'a dyn Clearance>,
+    pub clearance: Option<&'a (dyn Clearance + Sync)>,
     /// A first guess to use instead of the analytic one.
     pub guess: Option<Point3<f64>>,
 }
@@ -182,7 +183,7 @@ impl<'a> HandoverProblem<'a> {
     }
 
     /// With a clearance check.
-    pub fn with_clearance(mut self, clearance: &'a dyn Clearance) -> Self {
+    pub fn with_clearance(mut self, clearance: &'a (dyn Clearance + Sync)) -> Self {
         self.clearance = Some(clearance);
         self
     }
@@ -194,6 +195,10 @@ impl<'a> HandoverProblem<'a> {
     }
 
     pub(crate) fn check(&self) -> Result<(), MeetpointError> {
+        const _: () = {
+            const fn send_sync<T: Send + Sync>() {}
+            send_sync::<HandoverProblem<'static>>();
+        };
         if let Some(s) = &self.support
             && !(s.height.is_finite() && s.clearance.is_finite())
         {
