@@ -9,12 +9,15 @@
 //! `--hard`: bases 1.2–1.7 m apart (thin lenses) and a 30 cm keep-out cube over the centre of
 //! the intersection circle, which blocks the analytic guess (the baseline respects it too).
 //! `--explain`: print `solve`'s explanation for each pair it found nothing for (stderr).
+//! `--truth`: where neither method found a handover, a dense search (5 cm grid of the lens ×
+//! 64 orientations, IK for both arms) decides whether one exists; `feasible` and `false_none`
+//! then count it.
 //!
 //! One JSON line per pair type: `{"pair","pairs","feasible","found","success_rate",
 //! "false_none","median_ms","p95_ms","baseline_success_rate","baseline_median_ms"}`.
-//! `feasible` counts the pairs where either method found a verified handover (a lower bound of
-//! the truth: there is no dense ground truth here); `false_none` the pairs where the baseline
-//! found one and `solve` did not; `median_min_manipulability` the median over the pairs of
+//! `feasible` counts the pairs where either method found a verified handover (or, with
+//! `--truth`, where the dense search found one); `false_none` the feasible pairs where `solve`
+//! found none; `median_min_manipulability` the median over the pairs of
 //! the smaller of the two arms' manipulability at the returned pose (what the optimisation
 //! buys), for both methods.
 
@@ -54,6 +57,73 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
     v.sort_by(f64::total_cmp);
     let i = ((v.len() - 1) as f64 * p).round() as usize;
     v[i]
+}
+
+/// Dense ground truth: every point of a 5 cm grid in the lens (above the support, outside the
+/// keep-out boxes) × 64 giver orientations (16 Fibonacci approach directions × 4 rolls), IK
+/// for both arms (8 restarts each), until one pair succeeds. True when a handover pose exists
+/// at that resolution.
+fn dense_truth(problem: &HandoverProblem<'_>, support: &Support) -> bool {
+    let Ok(lens) = Lens::new(problem.giver.reach, problem.taker.reach) else {
+        return false;
+    };
+    let (a, b) = (lens.first, lens.second);
+    let lo = (a.centre.coords - Vector3::repeat(a.radius))
+        .sup(&(b.centre.coords - Vector3::repeat(b.radius)));
+    let hi = (a.centre.coords + Vector3::repeat(a.radius))
+        .inf(&(b.centre.coords + Vector3::repeat(b.radius)));
+    let step = 0.05;
+    let n = ((hi - lo) / step).map(|v| v.max(0.0).ceil() as usize);
+    let rel = problem.relation.taker_in_giver();
+    let grasp_inv = problem.relation.giver_grasp.inverse();
+    let golden = PI * (3.0 - 5.0f64.sqrt());
+    let mut rotations = Vec::new();
+    for i in 0..16 {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / 16.0;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let dir = Vector3::new(
+            r * (golden * i as f64).cos(),
+            r * (golden * i as f64).sin(),
+            z,
+        );
+        let align = UnitQuaternion::rotation_between(&Vector3::z(), &dir)
+            .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI));
+        for k in 0..4 {
+            rotations.push(
+                align * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI / 2.0 * k as f64),
+            );
+        }
+    }
+    let solve_arm = |arm: &Arm<'_>, t: &Isometry3<f64>, seed: u64| {
+        let target = arm.base.inverse() * t * arm.tool.inverse();
+        arm.kinematics
+            .inverse_restarts(&target, &arm.middle(), 8, seed)
+            .is_ok()
+    };
+    let mut k = 0u64;
+    for ix in 0..=n.x {
+        for iy in 0..=n.y {
+            for iz in 0..=n.z {
+                let p = Point3::from(lo + Vector3::new(ix as f64, iy as f64, iz as f64) * step);
+                if !lens.contains(&p) || !support.allows(&p) || problem.in_keep_out(&p) {
+                    continue;
+                }
+                for rot in &rotations {
+                    k += 1;
+                    let t1 = Isometry3::from_parts(
+                        Translation3::from(p.coords - rot * grasp_inv.translation.vector),
+                        *rot,
+                    );
+                    if solve_arm(&problem.giver, &t1, k)
+                        && solve_arm(&problem.taker, &(t1 * rel), k)
+                    {
+                        return true;
+                    }
+                }
+            }
+        }
+    }
+    false
 }
 
 /// Random points (above the support) and random orientations in the lens, IK for the giver
@@ -143,6 +213,7 @@ fn main() {
     let seeds = arg("--seeds", defaults.seeds_per_candidate as u64) as usize;
     let evaluations = arg("--evaluations", defaults.max_evaluations as u64) as usize;
     let hard = args.iter().any(|a| a == "--hard");
+    let truth = args.iter().any(|a| a == "--truth");
     let solver = if args.iter().any(|a| a == "--ik-only") {
         SolverKind::IkOnly
     } else {
@@ -220,8 +291,10 @@ fn main() {
             let ok = !ours.is_none();
             found += usize::from(ok);
             base_found += usize::from(theirs);
-            feasible += usize::from(ok || theirs);
-            false_none += usize::from(theirs && !ok);
+            // With --truth, the dense search decides where neither method found one.
+            let exists = ok || theirs || (truth && dense_truth(&problem, &support));
+            feasible += usize::from(exists);
+            false_none += usize::from(exists && !ok);
         }
         let rate = |n: usize| {
             if feasible == 0 {
