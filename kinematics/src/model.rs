@@ -6,6 +6,7 @@ use nalgebra::{Isometry3, Matrix6xX};
 use crate::chain::{Chain, JointLimit};
 use crate::error::KinematicsError;
 use crate::ik::IkSolverKind;
+use crate::robust::{IkStrategy, RobustIkOptions};
 
 /// Forward and inverse kinematics of one serial arm. Poses are the tip in the arm's base
 /// frame; joint vectors have [`Kinematics::dof`] values.
@@ -25,8 +26,33 @@ pub trait Kinematics {
     /// The 6 x dof geometric Jacobian at `q` (rows vx vy vz wx wy wz, base frame, tip origin).
     fn jacobian_at(&self, q: &[f64]) -> Result<Matrix6xX<f64>, KinematicsError>;
 
+    /// The tip pose and the Jacobian at `q` in one call (the default calls
+    /// [`Kinematics::forward`] and [`Kinematics::jacobian_at`]; [`Chain`] uses its pure-Rust
+    /// copy of the kinematics, which matches KDL's to 1e-12, without a lock or FFI call).
+    fn forward_with_jacobian(
+        &self,
+        q: &[f64],
+    ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
+        Ok((self.forward(q)?, self.jacobian_at(q)?))
+    }
+
     /// Joint values within the limits that reach `target`, starting from `seed`.
     fn inverse(&self, target: &Isometry3<f64>, seed: &[f64]) -> Result<Vec<f64>, KinematicsError>;
+
+    /// Like [`Kinematics::inverse`], but with up to `attempts` deterministic restarts drawn
+    /// from `rng_seed` (the same arguments, the same answer; no wall-clock budget). The
+    /// default makes the one attempt of [`Kinematics::inverse`]; [`Chain`] runs
+    /// [`Chain::ik_robust`] with the optimisation solver.
+    fn inverse_restarts(
+        &self,
+        target: &Isometry3<f64>,
+        seed: &[f64],
+        attempts: usize,
+        rng_seed: u64,
+    ) -> Result<Vec<f64>, KinematicsError> {
+        let _ = (attempts, rng_seed);
+        self.inverse(target, seed)
+    }
 }
 
 /// KDL-backed kinematics; `inverse` runs LMA and, if that fails, NR_JL from the same seed.
@@ -47,6 +73,16 @@ impl Kinematics for Chain {
         self.jacobian(q)
     }
 
+    fn forward_with_jacobian(
+        &self,
+        q: &[f64],
+    ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
+        self.check_joint_vector("q", q)?;
+        let mut jac = Matrix6xX::zeros(Chain::dof(self));
+        let tip = self.native().fk_jacobian(q, &mut jac);
+        Ok((tip, jac))
+    }
+
     fn inverse(&self, target: &Isometry3<f64>, seed: &[f64]) -> Result<Vec<f64>, KinematicsError> {
         match self.ik(target, seed, IkSolverKind::Lma) {
             Ok(q) => Ok(q),
@@ -55,6 +91,23 @@ impl Kinematics for Chain {
             }
             Err(other) => Err(other),
         }
+    }
+
+    fn inverse_restarts(
+        &self,
+        target: &Isometry3<f64>,
+        seed: &[f64],
+        attempts: usize,
+        rng_seed: u64,
+    ) -> Result<Vec<f64>, KinematicsError> {
+        let options = RobustIkOptions {
+            timeout: None,
+            max_attempts: attempts.max(1),
+            rng_seed,
+            strategy: IkStrategy::Optimisation,
+            ..RobustIkOptions::default()
+        };
+        self.ik_robust(target, seed, &options)
     }
 }
 
@@ -105,9 +158,24 @@ mod tests {
         assert_eq!(k.joint_limits()[0].upper, 1.0);
         assert_eq!(tip_x(k, &[0.0]), 1.0);
         assert_eq!(k.jacobian_at(&[0.2]).unwrap(), c.jacobian(&[0.2]).unwrap());
+        let (pose, jac) = k.forward_with_jacobian(&[0.2]).unwrap();
+        assert!(
+            (pose.translation.vector - c.fk(&[0.2]).unwrap().translation.vector).norm() < 1e-12
+        );
+        assert!((jac - c.jacobian(&[0.2]).unwrap()).amax() < 1e-12);
+        assert!(k.forward_with_jacobian(&[f64::NAN]).is_err());
+        assert!(k.forward_with_jacobian(&[0.0, 0.0]).is_err());
         let target = c.fk(&[0.5]).unwrap();
         let q = k.inverse(&target, &[0.0]).unwrap();
         assert!((q[0] - 0.5).abs() < 1e-4, "{q:?}");
+        let again = k.inverse_restarts(&target, &[0.0], 10, 3).unwrap();
+        assert!((again[0] - 0.5).abs() < 1e-4, "{again:?}");
+        assert_eq!(again, k.inverse_restarts(&target, &[0.0], 10, 3).unwrap());
+        let far = Isometry3::translation(5.0, 0.0, 0.0);
+        assert!(matches!(
+            k.inverse_restarts(&far, &[0.0], 5, 0).unwrap_err(),
+            KinematicsError::NoIkSolution { .. }
+        ));
     }
 
     #[test]
