@@ -11,7 +11,7 @@ cd "$(dirname "$0")/../.."
 planner=${1:-RRTConnect}
 runs=${2:-200}
 rounds=${3:-3}
-problem=${PROBLEM:-../shared/bench/synthetic7d.json}
+problem=${PROBLEM:-motion/benches/data/synthetic7d.json}
 out=${CARGO_TARGET_DIR:-target}/ffi-bench
 mkdir -p "$out"
 cargo build --release -q -p motion --example synthetic7d

@@ -1,4 +1,4 @@
-//! Criterion bench over `shared/bench/synthetic7d.json`: one RRTConnect solve per iteration
+//! Criterion bench over `benches/data/synthetic7d.json` (a copy of `shared/bench/synthetic7d.json`): one RRTConnect solve per iteration
 //! (fresh problem, seed cycling), so the cost of the wrapper and of OMPL is what is measured.
 use std::path::Path;
 
@@ -7,14 +7,14 @@ use motion::PlannerConfig;
 use motion_bench::synthetic::BoxProblem;
 
 fn problem() -> Option<BoxProblem> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/bench/synthetic7d.json");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/synthetic7d.json");
     let text = std::fs::read_to_string(&path).ok()?;
     BoxProblem::from_json(&text).ok()
 }
 
 fn bench(c: &mut Criterion) {
     let Some(problem) = problem() else {
-        eprintln!("shared/bench/synthetic7d.json not found beside the repository; skipping");
+        eprintln!("benches/data/synthetic7d.json not found; skipping");
         return;
     };
     let mut group = c.benchmark_group("synthetic7d");

@@ -1,7 +1,7 @@
 //! Centralised against prioritised multi-arm planning in the Panda cell
-//! ([`motion::multi::panda_cell`]: 2-4 Pandas around a shared round table, neighbouring bases
+//! ([`motion_bench::panda_cell`]: 2-4 Pandas around a shared round table, neighbouring bases
 //! 1.0 m apart, facing the centre) on seeded random start/goal queries
-//! ([`motion::multi::compare_modes`]); prints one JSON line per arm count and mode:
+//! ([`motion_bench::compare_modes`]); prints one JSON line per arm count and mode:
 //!
 //! ```text
 //! cargo run --release -p motion --example multi_bench -- --arms 2,3,4 --queries 20 --seed 1
@@ -10,24 +10,7 @@
 //! ...
 //! ```
 //!
-//! Measured (release, RRTConnect, 2 s per solve, 20 queries, seed 1; on the shared 2-core
-//! machine at a load average of 6-7, so the absolute times are inflated and noisy — an
-//! earlier run at load 10-12 gave 1.5-2x these times and the same picture):
-//!
-//! | arms | queries in | prioritised median | centralised median | success (both) |
-//! |------|------------|--------------------|--------------------|----------------|
-//! | 2    | shared     | 1.32 ms            | 1.12 ms            | 1.0            |
-//! | 3    | shared     | 6.05 ms            | 4.23 ms            | 1.0            |
-//! | 4    | shared     | 9.08 ms            | 6.65 ms            | 1.0            |
-//! | 2    | exchange   | 6.96 ms            | 1.37 ms            | 1.0            |
-//! | 3    | exchange   | 16.3 ms            | 6.02 ms            | 1.0            |
-//! | 4    | exchange   | 23.5 ms            | 7.06 ms            | 1.0            |
-//!
-//! The centralised planner is not the slow baseline here: RRTConnect with whole-edge checks
-//! in one call into Rust connects most of these composite problems in a few edges, checking
-//! about as many arm states as the prioritised planner's one solve per arm; exchange queries
-//! make every prioritised move wait for a retreat (three solves instead of one). The thesis's
-//! 10x in favour of decoupled planning is not reproduced on this cell.
+//! The measured figures are in `motion/RESULTS.md`.
 //!
 //! `--time-limit` is the budget of each solve: a prioritised query makes one solve per arm (more
 //! with retreats), a centralised one a single solve over the composite space.
