@@ -1,5 +1,5 @@
-//! Reads a scene of reach-sphere arms from a JSON file and prints the arm sequence that relays
-//! an object from `from` to `to`.
+//! Reads reach-sphere arms and obstacles from a JSON file and prints the arm sequence that
+//! relays an object from `from` to `to`.
 //!
 //! ```text
 //! cargo run -p ssg --example query -- ssg/examples/six_arms.json

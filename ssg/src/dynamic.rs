@@ -9,10 +9,11 @@ use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
-/// The world at one step `k`: the base poses that are set at this step (an arm not listed
-/// keeps the pose it had at `k - 1`, or its initial pose) and the obstacles present.
+/// The layout at one step `k` (ch. 4's `x_i(k)` and `e_p(k)`): the base poses that are set at
+/// this step (an arm not listed keeps the pose it had at `k - 1`, or its initial pose) and
+/// the obstacles present.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Scene {
+pub struct Layout {
     /// Base poses set at this step.
     pub bases: BTreeMap<ArmId, Isometry3<f64>>,
     /// Every obstacle present at this step.
@@ -36,18 +37,18 @@ pub struct StepDiff {
     pub obstacles_changed: bool,
 }
 
-/// A Shared Space Graph that follows a sequence of [`Scene`]s (Algorithm 2's loop over `k`).
+/// A Shared Space Graph that follows a sequence of [`Layout`]s (Algorithm 2's loop over `k`).
 ///
 /// ```
 /// use nalgebra::Isometry3;
-/// use ssg::{Arm, ArmId, DynamicSsg, Scene};
+/// use ssg::{Arm, ArmId, DynamicSsg, Layout};
 /// let arms = vec![
 ///     Arm::reach_sphere(1, [0.0, 0.0, 0.0], 0.3).unwrap(),
 ///     Arm::reach_sphere(2, [2.0, 0.0, 0.0], 0.3).unwrap(),
 /// ];
-/// let mut step1 = Scene::default();
+/// let mut step1 = Layout::default();
 /// step1.bases.insert(ArmId(2), Isometry3::translation(0.5, 0.0, 0.0)); // the mobile base drives up
-/// let mut d = DynamicSsg::new(arms, vec![Scene::default(), step1]).unwrap();
+/// let mut d = DynamicSsg::new(arms, vec![Layout::default(), step1]).unwrap();
 /// assert_eq!(d.graph().edge_count(), 0);
 /// let diff = d.advance().unwrap().unwrap();
 /// assert_eq!(diff.edges.added, vec![(ArmId(1), ArmId(2))]);
@@ -57,39 +58,39 @@ pub struct StepDiff {
 pub struct DynamicSsg {
     graph: SharedSpaceGraph,
     initial: HashMap<ArmId, Isometry3<f64>>,
-    scenes: Vec<Scene>,
+    layouts: Vec<Layout>,
     step: usize,
 }
 
 impl DynamicSsg {
-    /// The graph of `arms` at step 0 of `scenes` (an empty list means one empty scene).
-    pub fn new(arms: Vec<Arm>, mut scenes: Vec<Scene>) -> Result<Self, SsgError> {
-        if scenes.is_empty() {
-            scenes.push(Scene::default());
+    /// The graph of `arms` at step 0 of `layouts` (an empty list means one empty layout).
+    pub fn new(arms: Vec<Arm>, mut layouts: Vec<Layout>) -> Result<Self, SsgError> {
+        if layouts.is_empty() {
+            layouts.push(Layout::default());
         }
         let initial: HashMap<ArmId, Isometry3<f64>> =
             arms.iter().map(|a| (a.id(), *a.base())).collect();
         let mut graph = SharedSpaceGraph::build(arms, [])?;
-        for s in &scenes {
-            check_scene(&graph, s)?;
+        for l in &layouts {
+            check_layout(&graph, l)?;
         }
-        // Step 0: place the arms the first scene moves, then its obstacles.
-        for (&id, &base) in &scenes[0].bases {
+        // Step 0: place the arms the first layout moves, then its obstacles.
+        for (&id, &base) in &layouts[0].bases {
             graph.move_arm(id, base)?;
         }
-        graph.set_obstacles(scenes[0].obstacles.iter().copied())?;
+        graph.set_obstacles(layouts[0].obstacles.iter().copied())?;
         Ok(Self {
             graph,
             initial,
-            scenes,
+            layouts,
             step: 0,
         })
     }
 
     /// Appends a step.
-    pub fn push_scene(&mut self, scene: Scene) -> Result<(), SsgError> {
-        check_scene(&self.graph, &scene)?;
-        self.scenes.push(scene);
+    pub fn push_layout(&mut self, layout: Layout) -> Result<(), SsgError> {
+        check_layout(&self.graph, &layout)?;
+        self.layouts.push(layout);
         Ok(())
     }
 
@@ -100,17 +101,17 @@ impl DynamicSsg {
 
     /// The number of steps.
     pub fn len(&self) -> usize {
-        self.scenes.len()
+        self.layouts.len()
     }
 
     /// Always false: there is at least one step.
     pub fn is_empty(&self) -> bool {
-        self.scenes.is_empty()
+        self.layouts.is_empty()
     }
 
-    /// The scene of step `k`.
-    pub fn scene(&self, k: usize) -> Option<&Scene> {
-        self.scenes.get(k)
+    /// The layout of step `k`.
+    pub fn layout(&self, k: usize) -> Option<&Layout> {
+        self.layouts.get(k)
     }
 
     /// The graph at the current step.
@@ -120,7 +121,7 @@ impl DynamicSsg {
 
     /// Goes to step `k + 1` incrementally; `None` at the last step.
     pub fn advance(&mut self) -> Result<Option<StepDiff>, SsgError> {
-        if self.step + 1 >= self.scenes.len() {
+        if self.step + 1 >= self.layouts.len() {
             return Ok(None);
         }
         self.seek(self.step + 1).map(Some)
@@ -157,10 +158,10 @@ impl DynamicSsg {
         for &id in &moved {
             self.graph.move_arm(id, target[&id])?;
         }
-        let obstacles_changed = self.graph.obstacles() != self.scenes[k].obstacles.as_slice();
+        let obstacles_changed = self.graph.obstacles() != self.layouts[k].obstacles.as_slice();
         if obstacles_changed {
             self.graph
-                .set_obstacles(self.scenes[k].obstacles.iter().copied())?;
+                .set_obstacles(self.layouts[k].obstacles.iter().copied())?;
         }
         let after_edges = incident(&self.graph);
         let mut cost_changed: Vec<ArmId> = self
@@ -195,30 +196,30 @@ impl DynamicSsg {
                 a
             })
             .collect();
-        SharedSpaceGraph::build(arms, self.scenes[k].obstacles.iter().copied())
+        SharedSpaceGraph::build(arms, self.layouts[k].obstacles.iter().copied())
     }
 
     /// Every arm's base pose at step `k`.
     pub fn poses_at(&self, k: usize) -> Result<HashMap<ArmId, Isometry3<f64>>, SsgError> {
-        if k >= self.scenes.len() {
+        if k >= self.layouts.len() {
             return Err(SsgError::UnknownStep {
                 step: k,
-                steps: self.scenes.len(),
+                steps: self.layouts.len(),
             });
         }
         let mut poses = self.initial.clone();
-        for s in &self.scenes[..=k] {
+        for s in &self.layouts[..=k] {
             poses.extend(s.bases.iter().map(|(&id, &p)| (id, p)));
         }
         Ok(poses)
     }
 }
 
-fn check_scene(g: &SharedSpaceGraph, s: &Scene) -> Result<(), SsgError> {
-    if let Some(id) = s.bases.keys().find(|id| g.arm(**id).is_none()) {
+fn check_layout(g: &SharedSpaceGraph, l: &Layout) -> Result<(), SsgError> {
+    if let Some(id) = l.bases.keys().find(|id| g.arm(**id).is_none()) {
         return Err(SsgError::UnknownArm(*id));
     }
-    for (index, o) in s.obstacles.iter().enumerate() {
+    for (index, o) in l.obstacles.iter().enumerate() {
         o.validate()
             .map_err(|source| SsgError::Obstacle { index, source })?;
     }

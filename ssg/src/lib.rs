@@ -16,8 +16,8 @@
 //!   [`RouteError`] says why there is none, [`SharedSpaceGraph::check_route`] checks
 //!   eqs. 3.2.1-3.2.3.
 //! * Regions (eq. 3.3.4): [`SharedSpaceGraph::region_at`], [`RegionMap`], and Scheme 2's
-//!   parallel rounds [`SharedSpaceGraph::schedule_parallel`].
-//! * The dynamic SSG: [`DynamicSsg`] over [`Scene`]s indexed by step `k`, incremental
+//!   parallel rounds of [`Delivery`]s, [`SharedSpaceGraph::schedule_parallel`].
+//! * The dynamic SSG: [`DynamicSsg`] over [`Layout`]s indexed by step `k`, incremental
 //!   [`SharedSpaceGraph::move_arm`], and [`EdgeDiff`] / [`StepDiff`].
 //! * Export: [`SharedSpaceGraph::snapshot`] (serde) and [`SharedSpaceGraph::to_dot`]
 //!   (Graphviz through petgraph).
@@ -40,7 +40,7 @@ mod route;
 mod workspace;
 
 pub use cost::{Cost, CostAndHops};
-pub use dynamic::{DynamicSsg, Scene, StepDiff};
+pub use dynamic::{DynamicSsg, Layout, StepDiff};
 pub use error::{RouteError, SsgError};
 pub use export::{ArmSnapshot, EdgeSnapshot, Snapshot};
 pub use graph::{Arm, EdgeDiff, SharedRegion, SharedSpaceGraph};
@@ -48,7 +48,7 @@ pub use ids::{ArmId, ObstacleId, RegionId};
 pub use obstacle::{InvalidObstacle, Obstacle};
 pub use overlap::{Lens, Overlap};
 pub use region::{
-    ParallelRound, PlannedTask, Region, RegionEntry, RegionMap, Task, TaskRouteError,
+    Delivery, DeliveryRouteError, ParallelRound, PlannedDelivery, Region, RegionEntry, RegionMap,
 };
 pub use route::{Handover, Route, RouteViolation};
 pub use workspace::{

@@ -1,6 +1,6 @@
 //! Workspace regions (eq. 3.3.4): the workspace splits into regions by which arms reach them
-//! (for three arms in a row: only R1; R1 and R2; only R2; R2 and R3; only R3), and tasks whose
-//! arm sets are disjoint run in parallel (Scheme 2).
+//! (for three arms in a row: only R1; R1 and R2; only R2; R2 and R3; only R3), and deliveries
+//! whose arm sets are disjoint run in parallel (Scheme 2).
 
 use crate::cost::Cost;
 use crate::error::RouteError;
@@ -117,47 +117,48 @@ impl RegionMap {
     }
 }
 
-/// An object to carry from `from` to `to`.
+/// A delivery: an object for the arms to relay from `from` to `to` (the thesis's `o_init`
+/// and `o_goal`; Scheme 2 plans several at once).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Task {
+pub struct Delivery {
     /// `o_init`.
     pub from: Point3<f64>,
     /// `o_goal`.
     pub to: Point3<f64>,
 }
 
-/// A task placed in a round, with the sequence chosen for it.
+/// A delivery placed in a round, with the sequence chosen for it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PlannedTask {
-    /// The task's index in the list given.
-    pub task: usize,
+pub struct PlannedDelivery {
+    /// The delivery's index in the list given.
+    pub index: usize,
     /// Its arm sequence.
     pub route: Route,
 }
 
-/// Tasks that can run at the same time: their sequences share no arm.
+/// Deliveries that can run at the same time: their sequences share no arm.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ParallelRound {
-    /// The tasks.
-    pub tasks: Vec<PlannedTask>,
+    /// The deliveries.
+    pub deliveries: Vec<PlannedDelivery>,
 }
 
 impl ParallelRound {
     /// Every arm busy in this round.
     pub fn arms(&self) -> BTreeSet<ArmId> {
-        self.tasks
+        self.deliveries
             .iter()
-            .flat_map(|t| t.route.arms.iter().copied())
+            .flat_map(|d| d.route.arms.iter().copied())
             .collect()
     }
 }
 
-/// A task that has no arm sequence.
+/// A delivery that has no arm sequence.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("task {task}: {error}")]
-pub struct TaskRouteError {
-    /// The task's index.
-    pub task: usize,
+#[error("delivery {index}: {error}")]
+pub struct DeliveryRouteError {
+    /// The delivery's index in the list given.
+    pub index: usize,
     /// Why it has no sequence.
     #[source]
     pub error: RouteError,
@@ -211,38 +212,39 @@ impl SharedSpaceGraph {
         }
     }
 
-    /// Scheme 2: plans every task and groups them into rounds of tasks that share no arm.
+    /// Scheme 2: plans every delivery and groups them into rounds of deliveries that share no
+    /// arm.
     ///
-    /// Tasks are taken in order. Each joins the first round in which it has a sequence (least
-    /// cost under `cost`) that avoids every arm already busy in that round — the thesis's "when
-    /// we calculate the path for the first object, robots R3 and R4 are ignored" — and opens a
-    /// new round, with its unconstrained best sequence, otherwise. So a task may get a costlier
-    /// sequence in exchange for running in parallel.
+    /// Deliveries are taken in order. Each joins the first round in which it has a sequence
+    /// (least cost under `cost`) that avoids every arm already busy in that round — the
+    /// thesis's "when we calculate the path for the first object, robots R3 and R4 are
+    /// ignored" — and opens a new round, with its unconstrained best sequence, otherwise. So a
+    /// delivery may get a costlier sequence in exchange for running in parallel.
     pub fn schedule_parallel(
         &self,
-        tasks: &[Task],
+        deliveries: &[Delivery],
         cost: &Cost<'_>,
-    ) -> Result<Vec<ParallelRound>, TaskRouteError> {
+    ) -> Result<Vec<ParallelRound>, DeliveryRouteError> {
         let mut rounds: Vec<(BTreeSet<ArmId>, ParallelRound)> = Vec::new();
-        for (i, t) in tasks.iter().enumerate() {
+        for (i, d) in deliveries.iter().enumerate() {
             let mut placed = false;
             for (busy, round) in rounds.iter_mut() {
-                if let Ok(route) = self.least_cost_avoiding(&t.from, &t.to, cost, busy) {
+                if let Ok(route) = self.least_cost_avoiding(&d.from, &d.to, cost, busy) {
                     busy.extend(route.arms.iter().copied());
-                    round.tasks.push(PlannedTask { task: i, route });
+                    round.deliveries.push(PlannedDelivery { index: i, route });
                     placed = true;
                     break;
                 }
             }
             if !placed {
                 let route = self
-                    .least_cost(&t.from, &t.to, cost)
-                    .map_err(|error| TaskRouteError { task: i, error })?;
+                    .least_cost(&d.from, &d.to, cost)
+                    .map_err(|error| DeliveryRouteError { index: i, error })?;
                 let busy = route.arms.iter().copied().collect();
                 rounds.push((
                     busy,
                     ParallelRound {
-                        tasks: vec![PlannedTask { task: i, route }],
+                        deliveries: vec![PlannedDelivery { index: i, route }],
                     },
                 ));
             }

@@ -94,7 +94,7 @@ impl SharedSpaceGraph {
     }
 
     /// [`fewest_handovers`](Self::fewest_handovers) using no arm of `avoid` (arms busy with
-    /// another task, Scheme 2).
+    /// another delivery, Scheme 2).
     pub fn fewest_handovers_avoiding(
         &self,
         from: &Point3<f64>,

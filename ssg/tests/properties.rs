@@ -2,7 +2,7 @@
 
 use nalgebra::{Isometry3, Point3};
 use proptest::prelude::*;
-use ssg::{Arm, ArmId, Cost, DynamicSsg, Obstacle, Route, RouteError, Scene, SharedSpaceGraph};
+use ssg::{Arm, ArmId, Cost, DynamicSsg, Layout, Obstacle, Route, RouteError, SharedSpaceGraph};
 use std::collections::BTreeMap;
 
 #[derive(Clone, Debug)]
@@ -208,7 +208,7 @@ proptest! {
     ) {
         let mut g = graph(&c);
         let mut now = c.clone();
-        let mut scenes = vec![Scene { bases: BTreeMap::new(), obstacles: g.obstacles().to_vec() }];
+        let mut layouts = vec![Layout { bases: BTreeMap::new(), obstacles: g.obstacles().to_vec() }];
         for (i, p, obstacles) in &moves {
             let i = i.index(now.arms.len());
             now.arms[i].0 = *p;
@@ -226,14 +226,14 @@ proptest! {
             let after = g.edge_set();
             prop_assert_eq!(diff.added, after.difference(&before).copied().collect::<Vec<_>>());
             prop_assert_eq!(diff.removed, before.difference(&after).copied().collect::<Vec<_>>());
-            let mut s = Scene { bases: BTreeMap::new(), obstacles: g.obstacles().to_vec() };
+            let mut s = Layout { bases: BTreeMap::new(), obstacles: g.obstacles().to_vec() };
             s.bases.insert(ArmId(i as u32), Isometry3::translation(p[0], p[1], p[2]));
-            scenes.push(s);
+            layouts.push(s);
         }
         // The same moves as a dynamic SSG, stepping forwards and then jumping back to k = 0.
         let initial: Vec<Arm> = c.arms.iter().enumerate()
             .map(|(i, (p, r))| Arm::reach_sphere(i as u32, *p, *r).unwrap()).collect();
-        let mut d = DynamicSsg::new(initial, scenes).unwrap();
+        let mut d = DynamicSsg::new(initial, layouts).unwrap();
         while d.advance().unwrap().is_some() {
             same_graph(d.graph(), &d.rebuild_at(d.step()).unwrap());
         }

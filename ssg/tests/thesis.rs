@@ -3,7 +3,7 @@
 //! the plane z = 0).
 
 use nalgebra::Point3;
-use ssg::{Arm, ArmId, Cost, Obstacle, Region, RouteError, SharedSpaceGraph, Task};
+use ssg::{Arm, ArmId, Cost, Delivery, Obstacle, Region, RouteError, SharedSpaceGraph};
 use std::collections::BTreeSet;
 
 const LINK: f64 = 0.3;
@@ -161,7 +161,7 @@ fn three_arms_five_regions() {
 /// Fig. 3.5, Scheme 2: four robots move two objects at once,
 /// `o1: [-0.2, 0.8] -> [0.6, 0.8]` by R1, R2 and `o2: [-0.2, -0.15] -> [0.6, -0.15]` by R3, R4.
 /// Layout ours: the four bases on a 0.5 m × 0.45 m rectangle, each within 0.3 m of its object
-/// point, so the SSG is the ring R1-R2-R4-R3-R1 and the two tasks could also have met.
+/// point, so the SSG is the ring R1-R2-R4-R3-R1 and the two deliveries could also have met.
 #[test]
 fn four_arms_two_objects_in_parallel() {
     let g = SharedSpaceGraph::build(
@@ -177,17 +177,17 @@ fn four_arms_two_objects_in_parallel() {
     let edges: Vec<(u32, u32)> = g.edge_set().into_iter().map(|(a, b)| (a.0, b.0)).collect();
     assert_eq!(edges, vec![(1, 2), (1, 3), (2, 4), (3, 4)]);
 
-    let o1 = Task {
+    let o1 = Delivery {
         from: p(-0.2, 0.8),
         to: p(0.6, 0.8),
     };
-    let o2 = Task {
+    let o2 = Delivery {
         from: p(-0.2, -0.15),
         to: p(0.6, -0.15),
     };
     let rounds = g.schedule_parallel(&[o1, o2], &Cost::Hops).unwrap();
     assert_eq!(rounds.len(), 1, "both objects move at once");
-    let r = &rounds[0].tasks;
+    let r = &rounds[0].deliveries;
     assert_eq!(r[0].route.arms, ids(&[1, 2]));
     assert_eq!(r[1].route.arms, ids(&[3, 4]));
     for (t, planned) in [o1, o2].iter().zip(r) {
@@ -202,16 +202,16 @@ fn four_arms_two_objects_in_parallel() {
     assert_eq!(alone.arms, ids(&[1, 2]));
 
     // A third object from o1's start to o2's goal needs R1 and R4 and so conflicts with both.
-    let o3 = Task {
+    let o3 = Delivery {
         from: o1.from,
         to: o2.to,
     };
     let rounds = g.schedule_parallel(&[o1, o2, o3], &Cost::Hops).unwrap();
     assert_eq!(rounds.len(), 2);
-    assert_eq!(rounds[1].tasks[0].task, 2);
-    assert_eq!(rounds[1].tasks[0].route.arms.len(), 3);
+    assert_eq!(rounds[1].deliveries[0].index, 2);
+    assert_eq!(rounds[1].deliveries[0].route.arms.len(), 3);
     for round in &rounds {
-        let total: usize = round.tasks.iter().map(|t| t.route.arms.len()).sum();
+        let total: usize = round.deliveries.iter().map(|d| d.route.arms.len()).sum();
         assert_eq!(
             round.arms().len(),
             total,

@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use ssg::geometry::Ball;
 use ssg::{
-    Arm, ArmId, Cost, DynamicSsg, Obstacle, Overlap, ReachSphere, RouteError, Scene,
+    Arm, ArmId, Cost, DynamicSsg, Layout, Obstacle, Overlap, ReachSphere, RouteError,
     SharedSpaceGraph, Workspace, WorkspaceShape,
 };
 use std::collections::BTreeMap;
@@ -151,23 +151,23 @@ fn dynamic_ssg_follows_a_mobile_base() {
     ];
     let at = |x: f64, y: f64| Isometry3::translation(x, y, 0.0);
     let clutter = vec![Obstacle::new(Point3::new(1.0, 0.2, 0.0), 0.1).unwrap()];
-    let scenes = vec![
-        Scene::default(),
-        Scene {
+    let layouts = vec![
+        Layout::default(),
+        Layout {
             bases: BTreeMap::from([(ArmId(3), at(1.0, 0.0))]),
             obstacles: vec![],
         },
-        Scene {
+        Layout {
             bases: BTreeMap::new(),
             obstacles: clutter.clone(),
         },
-        Scene {
+        Layout {
             bases: BTreeMap::from([(ArmId(3), at(1.0, 3.0))]),
             obstacles: clutter,
         },
     ];
     let (from, to) = (Point3::new(-0.5, 0.0, 0.0), Point3::new(2.5, 0.0, 0.0));
-    let mut d = DynamicSsg::new(arms, scenes).unwrap();
+    let mut d = DynamicSsg::new(arms, layouts).unwrap();
     assert!(matches!(
         d.graph().fewest_handovers(&from, &to),
         Err(RouteError::Disconnected { .. })
@@ -210,7 +210,7 @@ fn dynamic_ssg_follows_a_mobile_base() {
     assert_eq!(d.graph().edge_set(), d.rebuild_at(1).unwrap().edge_set());
     assert!(d.seek(9).is_err());
     assert!(
-        d.push_scene(Scene {
+        d.push_layout(Layout {
             bases: BTreeMap::from([(ArmId(42), at(0.0, 0.0))]),
             obstacles: vec![],
         })
