@@ -225,3 +225,15 @@ fn check_layout(g: &SharedSpaceGraph, l: &Layout) -> Result<(), SsgError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dynamic_graphs_can_be_shared_between_threads() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<DynamicSsg>();
+        send_sync::<Layout>();
+    }
+}

@@ -654,7 +654,6 @@ mod tests {
     fn graphs_can_be_shared_between_threads() {
         fn send_sync<T: Send + Sync>() {}
         send_sync::<SharedSpaceGraph>();
-        send_sync::<crate::DynamicSsg>();
     }
 
     #[test]
