@@ -5,72 +5,13 @@ use std::ffi::CString;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock, PoisonError};
 
-use nalgebra::{Isometry3, Vector3};
-
 use crate::convert::{frame_from_isometry, isometry_from_urdf_pose, vector_from_urdf};
 use crate::error::KinematicsError;
 use crate::ffi::{ChainHandle, SegmentDesc, ShimJoint};
-use crate::ik::{IkOptions, IkSolverKind};
-use crate::native::NativeChain;
-use crate::robust::KdlWorker;
-
-/// The type of a joint of a chain.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum JointType {
-    /// Rotation about the axis within `[lower, upper]`.
-    Revolute,
-    /// Rotation about the axis without limits (limits are ±∞).
-    Continuous,
-    /// Translation along the axis within `[lower, upper]`.
-    Prismatic,
-    /// No motion; contributes a segment but no joint.
-    Fixed,
-}
-
-impl JointType {
-    /// Whether the joint moves (has a joint value).
-    pub fn is_movable(self) -> bool {
-        self != JointType::Fixed
-    }
-}
-
-/// Limits of one movable joint, as in URDF `<limit>`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimit {
-    /// Lowest position (rad or m); `-inf` for continuous joints.
-    pub lower: f64,
-    /// Highest position (rad or m); `+inf` for continuous joints.
-    pub upper: f64,
-    /// Maximum speed (rad/s or m/s), 0 when the URDF gives none.
-    pub velocity: f64,
-    /// Maximum effort (N·m or N), 0 when the URDF gives none.
-    pub effort: f64,
-}
-
-impl JointLimit {
-    /// Whether `value` lies within `[lower, upper]`.
-    pub fn contains(&self, value: f64) -> bool {
-        (self.lower..=self.upper).contains(&value)
-    }
-}
-
-/// One segment of a serial chain: a joint and the link it carries, described as URDF does.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ChainSegment {
-    /// Name of the link at the segment's end (the URDF child link).
-    pub link: String,
-    /// Name of the joint.
-    pub joint: String,
-    /// Type of the joint.
-    pub joint_type: JointType,
-    /// The joint frame in the parent link's frame (URDF `<origin>`); at joint value 0 it is
-    /// also the child link's frame.
-    pub origin: Isometry3<f64>,
-    /// The joint axis in the joint frame (URDF `<axis>`); unused for fixed joints.
-    pub axis: Vector3<f64>,
-    /// Limits of a movable joint (unused for fixed joints).
-    pub limit: JointLimit,
-}
+use crate::ik_options::{IkOptions, IkSolverKind};
+use crate::joint::{ChainSegment, JointLimit, JointType};
+use crate::race::KdlWorker;
+use crate::rust_fk::RustFk;
 
 /// State behind the chain's lock: the KDL chain and its solvers, plus the parameters each IK
 /// solver was last built with.
@@ -98,7 +39,7 @@ pub struct Chain {
     joint_types: Vec<JointType>,
     limits: Vec<JointLimit>,
     /// Pure-Rust FK/Jacobian of the same segments (for the optimisation-based IK).
-    native: NativeChain,
+    rust_fk: RustFk,
     /// The KDL side of racing IK, started on first use (`None`: it could not be started).
     kdl_worker: OnceLock<Option<KdlWorker>>,
     inner: Mutex<Inner>,
@@ -185,7 +126,7 @@ impl Chain {
         Ok(Chain {
             base: base.to_owned(),
             tip: tip.to_owned(),
-            native: NativeChain::new(&segments),
+            rust_fk: RustFk::new(&segments),
             kdl_worker: OnceLock::new(),
             segments,
             joint_names,
@@ -276,8 +217,8 @@ impl Chain {
     }
 
     /// The pure-Rust kinematics of the chain (no lock, no FFI).
-    pub(crate) fn native(&self) -> &NativeChain {
-        &self.native
+    pub(crate) fn rust_fk(&self) -> &RustFk {
+        &self.rust_fk
     }
 
     /// The racing IK's KDL worker slot.

@@ -1,8 +1,10 @@
 //! Conversions at the edge: KDL frames (as the shim lays them out) and URDF poses to and from
-//! `nalgebra::Isometry3<f64>`, the one pose type of Relay.
+//! `nalgebra::Isometry3<f64>`, the one pose type of Relay; IK options to the shim's parameters.
 
-use kdl_sys::kdl_shim_frame;
+use kdl_sys::{kdl_shim_frame, kdl_shim_ik_params};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use crate::ik_options::IkOptions;
 
 /// A shim frame (row-major rotation, translation) from an isometry.
 pub(crate) fn frame_from_isometry(iso: &Isometry3<f64>) -> kdl_shim_frame {
@@ -43,6 +45,18 @@ pub(crate) fn isometry_from_urdf_pose(pose: &urdf_rs::Pose) -> Isometry3<f64> {
 /// A URDF vector as nalgebra's.
 pub(crate) fn vector_from_urdf(v: &urdf_rs::Vec3) -> Vector3<f64> {
     Vector3::from(v.0)
+}
+
+/// The shim's view of IK options (`enforce_limits` is applied in Rust).
+pub(crate) fn ik_params(options: &IkOptions) -> kdl_shim_ik_params {
+    kdl_shim_ik_params {
+        max_iterations: options.max_iterations,
+        eps: options.eps,
+        eps_joints: options.lma_eps_joints,
+        weights: options.lma_weights,
+        vel_eps: options.nr_jl_vel_eps,
+        vel_max_iterations: options.nr_jl_vel_max_iterations,
+    }
 }
 
 #[cfg(test)]

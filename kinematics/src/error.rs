@@ -3,7 +3,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::ik::IkSolverKind;
+use crate::ik_options::IkSolverKind;
 
 /// How many known names an [`KinematicsError::UnknownLink`] message lists before "and N more".
 const LISTED_NAMES: usize = 8;

@@ -12,7 +12,7 @@ use std::ptr::{self, NonNull};
 use kdl_sys as sys;
 
 use crate::error::{KinematicsError, SolverCode};
-use crate::ik::IkSolverKind;
+use crate::ik_options::IkSolverKind;
 
 /// Size of the message buffer handed to every shim call.
 const MSG_LEN: usize = 512;
@@ -100,7 +100,7 @@ impl Drop for ChainHandle {
 }
 
 /// The KDL version the shim was compiled against.
-#[cfg_attr(not(test), allow(dead_code))]
+#[cfg(test)]
 pub(crate) fn kdl_version() -> Result<(i32, i32, i32), KinematicsError> {
     let (mut major, mut minor, mut patch) = (0, 0, 0);
     let mut msg = Msg::new();
@@ -112,7 +112,7 @@ pub(crate) fn kdl_version() -> Result<(i32, i32, i32), KinematicsError> {
 }
 
 /// KDL's default parameters of a position IK solver.
-#[cfg_attr(not(test), allow(dead_code))]
+#[cfg(test)]
 pub(crate) fn ik_params_default(
     kind: IkSolverKind,
 ) -> Result<sys::kdl_shim_ik_params, KinematicsError> {
@@ -350,7 +350,8 @@ mod tests {
     //! Barrier tests: whatever KDL or the C++ runtime does on bad input comes back as a typed
     //! error, never as an abort or unwinding through `extern "C"`.
     use super::*;
-    use crate::convert::frame_from_isometry;
+    use crate::convert::{frame_from_isometry, ik_params};
+    use crate::ik_options::IkOptions;
     use nalgebra::Isometry3;
 
     fn identity() -> sys::kdl_shim_frame {
@@ -398,6 +399,26 @@ mod tests {
                 message
             }
             other => panic!("expected shim status {expected}, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn ik_option_defaults_match_the_shims_kdl_defaults() {
+        for kind in IkSolverKind::ALL {
+            let shim = ik_params_default(kind).unwrap();
+            let ours = ik_params(&IkOptions::kdl_default(kind));
+            assert_eq!(shim.max_iterations, ours.max_iterations, "{kind:?}");
+            assert_eq!(shim.eps, ours.eps, "{kind:?}");
+            match kind {
+                IkSolverKind::Lma => {
+                    assert_eq!(shim.eps_joints, ours.eps_joints);
+                    assert_eq!(shim.weights, ours.weights);
+                }
+                IkSolverKind::NrJl => {
+                    assert_eq!(shim.vel_eps, ours.vel_eps);
+                    assert_eq!(shim.vel_max_iterations, ours.vel_max_iterations);
+                }
+            }
         }
     }
 

@@ -55,3 +55,36 @@ impl Chain {
         Ok(Matrix6xX::from_column_slice_generic(U6, Dyn(dof), &data))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Matrix6xX;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use crate::rust_fk::RustFk;
+    use crate::test_arms::arms;
+
+    /// The pure-Rust FK and Jacobian that the optimisation IK iterates on agree with KDL's.
+    #[test]
+    fn rust_fk_and_jacobian_match_kdl() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for chain in arms() {
+            let rust = RustFk::new(chain.segments());
+            assert_eq!(rust.dof(), chain.dof());
+            let mut jac = Matrix6xX::zeros(chain.dof());
+            for _ in 0..50 {
+                let q = chain.random_joint_vector(&mut rng);
+                let kdl = chain.fk(&q).unwrap();
+                let ours = rust.fk(&q);
+                let with_jac = rust.fk_jacobian(&q, &mut jac);
+                for pose in [ours, with_jac] {
+                    assert!((pose.translation.vector - kdl.translation.vector).norm() < 1e-12);
+                    assert!(pose.rotation.angle_to(&kdl.rotation) < 1e-9);
+                }
+                let kdl_jac = chain.jacobian(&q).unwrap();
+                assert!((&jac - kdl_jac).amax() < 1e-12, "{}", chain.tip());
+            }
+        }
+    }
+}

@@ -47,23 +47,39 @@
 //! # Ok::<(), kinematics::KinematicsError>(())
 //! ```
 
+// Modules in dependency order: each imports only modules named before it here, so there are
+// no import cycles.
+// 1. Plain data, importing nothing of the crate: `joint` (joint and segment types),
+//    `ik_options` (options of every IK call).
+// 2. `error`; `convert` (KDL frames, URDF poses, IK parameters at the edge); `ffi` (the only
+//    module with `unsafe`); `race` (what two racing IK solvers share: the stop signal, the
+//    attempt count, the KDL worker thread); `rust_fk` (pure-Rust FK/Jacobian); `lm_ik`
+//    (bounded Levenberg-Marquardt IK on it).
+// 3. `chain`: the `Chain` type.
+// 4. `Chain`'s methods by topic: `fk`, `ik` (KDL's solvers), `robust` (restarts and the race),
+//    `measures`; then `model` (the `Kinematics` trait) and `reach_map`.
 mod chain;
 mod convert;
 mod error;
 mod ffi;
 mod fk;
 mod ik;
+mod ik_options;
+mod joint;
+mod lm_ik;
 mod measures;
 mod model;
-mod native;
-mod optik;
+mod race;
 mod reach_map;
 mod robust;
+mod rust_fk;
+#[cfg(test)]
+mod test_arms;
 
-pub use chain::{Chain, ChainSegment, JointLimit, JointType};
+pub use chain::Chain;
 pub use error::{KinematicsError, MapFileError, SolverCode};
-pub use ik::{IkOptions, IkSolverKind};
+pub use ik_options::{IkOptions, IkPick, IkSolverKind, IkStrategy, RobustIkOptions};
+pub use joint::{ChainSegment, JointLimit, JointType};
 pub use measures::{Reach, ReachBound};
 pub use model::Kinematics;
 pub use reach_map::{ReachabilityMap, ReachabilityOptions, Voxel, Witness};
-pub use robust::{IkPick, IkStrategy, RobustIkOptions};

@@ -1,5 +1,5 @@
 //! The optimisation-based IK solver that races KDL's in [`crate::Chain::ik_robust`]: bounded
-//! Levenberg-Marquardt on the pose error, joint limits as box bounds.
+//! Levenberg-Marquardt on the pose error, joint limits as box bounds, in pure Rust.
 //!
 //! It minimises `½‖W e(q)‖²` over `lower ≤ q ≤ upper`, where `e` is the 6-D pose error (target
 //! position minus tip position; rotation vector of `R_target · R_tipᵀ`) and `W` weights the
@@ -8,14 +8,12 @@
 //! would leave it frozen (a one-pass active set), and projects `q + dq` onto the bounds. A step
 //! that lowers the error is accepted and λ shrinks; otherwise λ grows, and once it exceeds its
 //! ceiling the run is stuck in a local minimum and gives up (the caller restarts it). The pure-
-//! Rust FK/Jacobian ([`NativeChain`]) keeps every iteration free of locks and FFI.
-
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+//! Rust FK/Jacobian ([`RustFk`]) keeps every iteration free of locks and FFI.
 
 use nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector6};
 
-use crate::native::NativeChain;
+use crate::race::Halt;
+use crate::rust_fk::RustFk;
 
 /// Parameters of one run.
 #[derive(Debug, Clone, Copy)]
@@ -31,8 +29,8 @@ pub(crate) struct LmParams {
 }
 
 /// Weight of the orientation rows against the position rows (metres per radian) in the
-/// minimised error: 0.5 m, about an arm's reach, solved 0.3-0.6 points more of the Panda's
-/// random targets in 10 restarts than 1.0 (convergence is still checked unweighted).
+/// minimised error: 0.5 m, about an arm's reach (convergence is still checked unweighted;
+/// the comparison with 1.0 is in `kinematics/RESULTS.md`).
 const ORIENTATION_WEIGHT: f64 = 0.5;
 const LAMBDA_START: f64 = 1e-3;
 const LAMBDA_MIN: f64 = 1e-10;
@@ -44,24 +42,9 @@ const STALL_WINDOW: u32 = 10;
 /// ... to below this fraction of its value at the previous check (squared norms).
 const STALL_RATIO: f64 = 0.5;
 
-/// When a run must end early: a shared stop flag (raised when another solver has won the race)
-/// and the call's deadline.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Halt<'a> {
-    pub(crate) flag: &'a AtomicBool,
-    pub(crate) deadline: Option<Instant>,
-}
-
-impl Halt<'_> {
-    /// Whether the flag is raised or the deadline has passed.
-    pub(crate) fn now(&self) -> bool {
-        self.flag.load(Ordering::Relaxed) || self.deadline.is_some_and(|d| Instant::now() >= d)
-    }
-}
-
 /// Reusable buffers of one solver thread.
 #[derive(Debug)]
-pub(crate) struct Workspace {
+pub(crate) struct Scratch {
     jac: Matrix6xX<f64>,
     trial_jac: Matrix6xX<f64>,
     masked: Matrix6xX<f64>,
@@ -70,9 +53,9 @@ pub(crate) struct Workspace {
     dq: Vec<f64>,
 }
 
-impl Workspace {
+impl Scratch {
     pub(crate) fn new(dof: usize) -> Self {
-        Workspace {
+        Scratch {
             jac: Matrix6xX::zeros(dof),
             trial_jac: Matrix6xX::zeros(dof),
             masked: Matrix6xX::zeros(dof),
@@ -129,21 +112,19 @@ fn damped_step(masked: &Matrix6xX<f64>, e: &Vector6<f64>, lambda: f64, dq: &mut 
     dq.iter().all(|d| d.is_finite())
 }
 
-/// One bounded LM run from `start` (clamped into the bounds). `Some(q)`: `q` is within the
-/// bounds and its native FK is within the `eps` of `params`; `None`: stuck, out of iterations,
-/// or `halt` fired (checked every iteration).
-#[allow(clippy::too_many_arguments)] // one hot call site; a struct would only rename them
+/// One bounded LM run from `start` (clamped into the chain's joint limits). `Some(q)`: `q` is
+/// within the limits and its pure-Rust FK is within the `eps` of `params`; `None`: stuck, out
+/// of iterations, or `halt` fired (checked every iteration).
 pub(crate) fn solve(
-    chain: &NativeChain,
-    lower: &[f64],
-    upper: &[f64],
+    chain: &RustFk,
     target: &Isometry3<f64>,
     start: &[f64],
     params: &LmParams,
     halt: Halt<'_>,
-    ws: &mut Workspace,
+    ws: &mut Scratch,
 ) -> Option<Vec<f64>> {
     let n = chain.dof();
+    let (lower, upper) = (chain.lower(), chain.upper());
     for i in 0..n {
         ws.q[i] = start[i].clamp(lower[i], upper[i]);
     }
@@ -216,8 +197,11 @@ pub(crate) fn solve(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_arms::arms;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+    use std::sync::atomic::AtomicBool;
+    use std::time::Instant;
 
     fn params(position_only: bool) -> LmParams {
         LmParams {
@@ -236,28 +220,17 @@ mod tests {
             flag: &flag,
             deadline: None,
         };
-        for chain in crate::native::tests::arms() {
-            let native = NativeChain::new(chain.segments());
-            let lower: Vec<f64> = chain.limits().iter().map(|l| l.lower).collect();
-            let upper: Vec<f64> = chain.limits().iter().map(|l| l.upper).collect();
-            let mut ws = Workspace::new(chain.dof());
+        for chain in arms() {
+            let fk = RustFk::new(chain.segments());
+            let mut ws = Scratch::new(chain.dof());
             for _ in 0..20 {
                 let q = chain.random_joint_vector(&mut rng);
-                let target = native.fk(&q);
+                let target = fk.fk(&q);
                 let start: Vec<f64> = q.iter().map(|v| v + 0.05).collect();
-                let solved = solve(
-                    &native,
-                    &lower,
-                    &upper,
-                    &target,
-                    &start,
-                    &params(false),
-                    halt,
-                    &mut ws,
-                )
-                .expect("a nearby start converges");
+                let solved = solve(&fk, &target, &start, &params(false), halt, &mut ws)
+                    .expect("a nearby start converges");
                 assert!(chain.within_limits(&solved));
-                let reached = native.fk(&solved);
+                let reached = fk.fk(&solved);
                 assert!((reached.translation.vector - target.translation.vector).norm() <= 1e-7);
                 assert!(reached.rotation.angle_to(&target.rotation) <= 1e-6);
             }
@@ -266,11 +239,9 @@ mod tests {
 
     #[test]
     fn a_raised_stop_flag_ends_the_run() {
-        let chain = &crate::native::tests::arms()[0];
-        let native = NativeChain::new(chain.segments());
-        let lower: Vec<f64> = chain.limits().iter().map(|l| l.lower).collect();
-        let upper: Vec<f64> = chain.limits().iter().map(|l| l.upper).collect();
-        let mut ws = Workspace::new(chain.dof());
+        let chain = &arms()[0];
+        let fk = RustFk::new(chain.segments());
+        let mut ws = Scratch::new(chain.dof());
         let target = Isometry3::translation(0.4, 0.1, 0.5);
         let start = vec![0.0; 7];
         let flag = AtomicBool::new(true);
@@ -278,37 +249,13 @@ mod tests {
             flag: &flag,
             deadline: None,
         };
-        assert!(
-            solve(
-                &native,
-                &lower,
-                &upper,
-                &target,
-                &start,
-                &params(true),
-                halt,
-                &mut ws
-            )
-            .is_none()
-        );
+        assert!(solve(&fk, &target, &start, &params(true), halt, &mut ws).is_none());
         // A deadline in the past halts as well.
         let down = AtomicBool::new(false);
         let late = Halt {
             flag: &down,
             deadline: Some(Instant::now()),
         };
-        assert!(
-            solve(
-                &native,
-                &lower,
-                &upper,
-                &target,
-                &start,
-                &params(true),
-                late,
-                &mut ws
-            )
-            .is_none()
-        );
+        assert!(solve(&fk, &target, &start, &params(true), late, &mut ws).is_none());
     }
 }

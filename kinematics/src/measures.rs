@@ -4,8 +4,9 @@ use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::chain::{Chain, JointType};
+use crate::chain::Chain;
 use crate::error::KinematicsError;
+use crate::joint::JointType;
 
 /// The farthest the tip gets from the base origin, and a joint vector that gets there.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,9 +3,10 @@
 
 use nalgebra::{Isometry3, Matrix6xX};
 
-use crate::chain::{Chain, JointLimit};
+use crate::chain::Chain;
 use crate::error::KinematicsError;
-use crate::ik::IkSolverKind;
+use crate::ik_options::IkSolverKind;
+use crate::joint::JointLimit;
 
 /// Forward and inverse kinematics of one serial arm. Poses are the tip in the arm's base
 /// frame; joint vectors have [`Kinematics::dof`] values.
@@ -61,7 +62,7 @@ impl Kinematics for Chain {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::chain::{ChainSegment, JointType};
+    use crate::joint::{ChainSegment, JointType};
     use nalgebra::Vector3;
 
     fn one_joint() -> Chain {

@@ -1,51 +1,60 @@
 //! Pure-Rust forward kinematics and Jacobian of a chain, computed from its segments.
 //!
-//! This is what the optimisation-based IK solver ([`crate::optik`]) iterates on: it needs no
+//! This is what the optimisation-based IK solver ([`crate::lm_ik`]) iterates on: it needs no
 //! lock and no FFI call, so it runs beside the KDL solver in another thread, and it is cheaper
-//! than a round trip through the shim. Its results match KDL's (tested to 1e-12 on the
-//! shipped arm models).
+//! than a round trip through the shim. Its results match KDL's to 1e-12 on the shipped arm
+//! models (the test `rust_fk_and_jacobian_match_kdl` in `fk.rs`).
 
 use nalgebra::{Isometry3, Matrix6xX, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::chain::{ChainSegment, JointType};
+use crate::joint::{ChainSegment, JointType};
 
 /// One movable joint: the transform from the previous movable joint's child frame (or the
 /// base) to this joint's frame, fixed segments in between folded in.
 #[derive(Debug, Clone)]
-struct NativeJoint {
+struct MovableJoint {
     pre: Isometry3<f64>,
     axis: Unit<Vector3<f64>>,
     prismatic: bool,
 }
 
-/// The chain's kinematics as a product of isometries.
+/// The chain's kinematics as a product of isometries, and its joint limits.
 #[derive(Debug, Clone)]
-pub(crate) struct NativeChain {
-    joints: Vec<NativeJoint>,
+pub(crate) struct RustFk {
+    joints: Vec<MovableJoint>,
     /// From the last movable joint's child frame to the tip.
     tail: Isometry3<f64>,
+    /// Lower limit of each movable joint, in joint-vector order.
+    lower: Vec<f64>,
+    /// Upper limit of each movable joint, in joint-vector order.
+    upper: Vec<f64>,
 }
 
-impl NativeChain {
+impl RustFk {
     /// Folds the segments (already validated by `Chain::from_segments`: finite origins,
     /// non-zero finite axes) into movable joints and a fixed tail.
     pub(crate) fn new(segments: &[ChainSegment]) -> Self {
         let mut joints = Vec::new();
+        let (mut lower, mut upper) = (Vec::new(), Vec::new());
         let mut pending = Isometry3::identity();
         for s in segments {
             pending *= s.origin;
             if s.joint_type.is_movable() {
-                joints.push(NativeJoint {
+                joints.push(MovableJoint {
                     pre: pending,
                     axis: Unit::new_normalize(s.axis),
                     prismatic: s.joint_type == JointType::Prismatic,
                 });
+                lower.push(s.limit.lower);
+                upper.push(s.limit.upper);
                 pending = Isometry3::identity();
             }
         }
-        NativeChain {
+        RustFk {
             joints,
             tail: pending,
+            lower,
+            upper,
         }
     }
 
@@ -54,7 +63,17 @@ impl NativeChain {
         self.joints.len()
     }
 
-    fn motion(joint: &NativeJoint, value: f64) -> Isometry3<f64> {
+    /// Lower limits of the movable joints (`-inf` for continuous joints).
+    pub(crate) fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// Upper limits of the movable joints (`+inf` for continuous joints).
+    pub(crate) fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    fn motion(joint: &MovableJoint, value: f64) -> Isometry3<f64> {
         if joint.prismatic {
             Isometry3::from_parts(
                 Translation3::from(joint.axis.into_inner() * value),
@@ -68,7 +87,7 @@ impl NativeChain {
         }
     }
 
-    /// The tip pose at `q` (`q.len()` must be [`NativeChain::dof`]).
+    /// The tip pose at `q` (`q.len()` must be [`RustFk::dof`]).
     pub(crate) fn fk(&self, q: &[f64]) -> Isometry3<f64> {
         debug_assert_eq!(q.len(), self.joints.len());
         let mut t = Isometry3::identity();
@@ -113,54 +132,13 @@ impl NativeChain {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-    use crate::Chain;
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
-    use std::path::PathBuf;
-
-    pub(crate) fn arms() -> Vec<Chain> {
-        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/robots");
-        [
-            ("panda.urdf", "panda_link0", "panda_hand_tcp"),
-            (
-                "jaco2_7dof.urdf",
-                "j2s7s300_link_base",
-                "j2s7s300_end_effector",
-            ),
-            ("lrmate200ic.urdf", "base_link", "tool0"),
-        ]
-        .iter()
-        .map(|(file, base, tip)| Chain::from_urdf_file(dir.join(file), base, tip).unwrap())
-        .collect()
-    }
-
-    #[test]
-    fn native_fk_and_jacobian_match_kdl() {
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        for chain in arms() {
-            let native = NativeChain::new(chain.segments());
-            assert_eq!(native.dof(), chain.dof());
-            let mut jac = Matrix6xX::zeros(chain.dof());
-            for _ in 0..50 {
-                let q = chain.random_joint_vector(&mut rng);
-                let kdl = chain.fk(&q).unwrap();
-                let ours = native.fk(&q);
-                let with_jac = native.fk_jacobian(&q, &mut jac);
-                for pose in [ours, with_jac] {
-                    assert!((pose.translation.vector - kdl.translation.vector).norm() < 1e-12);
-                    assert!(pose.rotation.angle_to(&kdl.rotation) < 1e-9);
-                }
-                let kdl_jac = chain.jacobian(&q).unwrap();
-                assert!((&jac - kdl_jac).amax() < 1e-12, "{}", chain.tip());
-            }
-        }
-    }
+    use crate::joint::JointLimit;
 
     #[test]
     fn prismatic_columns_are_the_axis() {
-        let limit = crate::JointLimit {
+        let limit = JointLimit {
             lower: -1.0,
             upper: 1.0,
             velocity: 1.0,
@@ -174,9 +152,10 @@ pub(crate) mod tests {
             axis: Vector3::new(0.0, 0.0, 2.0),
             limit,
         }];
-        let native = NativeChain::new(&segments);
+        let fk = RustFk::new(&segments);
+        assert_eq!((fk.lower(), fk.upper()), (&[-1.0][..], &[1.0][..]));
         let mut jac = Matrix6xX::zeros(1);
-        let tip = native.fk_jacobian(&[0.25], &mut jac);
+        let tip = fk.fk_jacobian(&[0.25], &mut jac);
         assert!((tip.translation.z - 0.75).abs() < 1e-15);
         assert_eq!(jac.column(0).as_slice(), &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
     }

@@ -3,15 +3,12 @@
 
 use crate::error::MapFileError;
 
-use super::{ReachabilityMap, Voxel, Witness};
+use super::{NO_WITNESS, ReachabilityMap, Voxel, Witness};
 
 /// The first eight bytes of every map file.
 pub(crate) const MAGIC: &[u8; 8] = b"RELAYRCH";
 /// The version this build writes and reads.
 pub(crate) const VERSION: u32 = 1;
-/// Witness orientation index meaning "no witness"; also one more than the largest voxel count
-/// and orientation count a file can hold.
-pub(crate) const NO_WITNESS: u32 = u32::MAX;
 const HEADER: usize = 20;
 const MAX_NAME: usize = 4096;
 /// A joint count beyond any real chain: guards the record size against garbage.

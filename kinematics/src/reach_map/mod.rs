@@ -29,6 +29,10 @@
 
 mod format;
 
+/// Witness orientation index meaning "no witness" in a map file; also one more than the largest
+/// voxel count and orientation count a map can hold (both are stored as `u32`).
+const NO_WITNESS: u32 = u32::MAX;
+
 use std::f64::consts::PI;
 use std::io::IsTerminal;
 use std::path::Path;
@@ -42,8 +46,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::chain::Chain;
 use crate::error::{KinematicsError, MapFileError};
+use crate::ik_options::{IkStrategy, RobustIkOptions};
 use crate::measures::ReachBound;
-use crate::robust::{IkStrategy, RobustIkOptions};
 
 /// Options of [`ReachabilityMap::build`].
 #[derive(Debug, Clone, PartialEq)]
@@ -124,7 +128,7 @@ impl ReachabilityOptions {
         if self.rolls == 0 {
             return bad("rolls", "at least one roll angle is needed");
         }
-        if self.orientation_count() >= format::NO_WITNESS as usize {
+        if self.orientation_count() >= NO_WITNESS as usize {
             return bad("directions", "directions × rolls does not fit in 32 bits");
         }
         if self.ik_attempts == 0 {
@@ -307,7 +311,7 @@ impl ReachabilityMap {
         let total = dims
             .iter()
             .try_fold(1usize, |acc, &n| acc.checked_mul(n))
-            .filter(|&t| t < format::NO_WITNESS as usize)
+            .filter(|&t| t < NO_WITNESS as usize)
             .ok_or_else(|| KinematicsError::InvalidOptions {
                 option: "voxel_size",
                 reason: format!("{s} m makes a grid of {dims:?} voxels (more than 2^32 - 1)"),
@@ -573,7 +577,7 @@ impl ReachabilityMap {
             .dims
             .iter()
             .try_fold(1usize, |acc, &n| acc.checked_mul(n))
-            .filter(|&t| t < format::NO_WITNESS as usize);
+            .filter(|&t| t < NO_WITNESS as usize);
         if total != Some(self.voxels.len()) {
             return invalid(
                 "voxel count",
@@ -587,7 +591,7 @@ impl ReachabilityMap {
         let orientations = self.directions.checked_mul(self.rolls);
         if self.directions == 0
             || self.rolls == 0
-            || orientations.is_none_or(|n| n >= format::NO_WITNESS as usize)
+            || orientations.is_none_or(|n| n >= NO_WITNESS as usize)
         {
             return invalid(
                 "orientation set",
