@@ -83,3 +83,8 @@ pub use joint::{ChainSegment, JointLimit, JointType};
 pub use measures::{Reach, ReachBound};
 pub use model::Kinematics;
 pub use reach_map::{ReachabilityMap, ReachabilityOptions, Voxel, Witness};
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -55,3 +55,8 @@ pub use workspace::{
     DEFAULT_SAMPLES_PER_AXIS, InvalidWorkspace, ReachSphere, Workspace, WorkspaceShape,
     sampled_overlap, sampled_volume, world_ball,
 };
+
+/// The README's examples, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
