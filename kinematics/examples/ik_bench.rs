@@ -15,18 +15,9 @@
 //! means a solution within the limits whose FK is within 1e-5 m and 1e-4 rad of the target,
 //! checked here independently of the solver.
 //!
-//! Measured on the shared 2-core machine (10,000 samples, 5 ms, seed 1, load average about 4;
-//! success / mean ms; `--solver robust`, `robust-optimisation`, `robust-kdl`, `nr-jl`):
-//!
-//! | chain | robust (race) | optimisation alone | KDL restarts alone | KDL NR_JL once |
-//! |---|---|---|---|---|
-//! | Panda `panda_link0`→`panda_hand_tcp` | 99.89% / 0.109 | 100.00% / 0.042 | 99.43% / 0.434 | 30.53% / 1.237 |
-//! | Jaco2 `j2s7s300_link_base`→`j2s7s300_end_effector` | 100.00% / 0.018 | 100.00% / 0.010 | 99.96% / 0.140 | 90.37% / 0.358 |
-//! | LR Mate `base_link`→`tool0` | 99.91% / 0.094 | 99.96% / 0.069 | 99.64% / 0.259 | 25.47% / 0.780 |
-//!
-//! The budget is wall-clock: at load average 9-10 the race fell to 99.6-99.8% (failures where
-//! the process got no CPU for milliseconds), and racing costs a little against the
-//! optimisation solver alone on two busy cores.
+//! Measured figures for the shipped arms, each with its command line, are in
+//! `kinematics/RESULTS.md`. The budget is wall-clock, so the success rates depend on the
+//! machine's load.
 
 mod common;
 

@@ -15,16 +15,8 @@
 //! back equal to the built map. `--progress` shows a progress bar on stderr (one line per 10%
 //! when stderr is not a terminal). Bad arguments or files: one line on stderr, exit status 2.
 //!
-//! Measured for the Panda (`panda_link0` -> `panda_hand_tcp`) with the defaults (5 cm; 16
-//! directions × 4 rolls = 64 orientations; 4 attempts + 4 neighbour seeds; optimisation IK) in
-//! release mode on the shared 2-core machine at load average 7-11, with the command above plus
-//! `--json-out /tmp/panda.json`: 87,120 voxels, 47,944 tried (the rest lie outside the proven
-//! reach bound, 1.090 m around the shoulder), 26,950 reachable, 958,625 solved
-//! (voxel, orientation) pairs; 483 s wall, 216 s CPU (the process got under half of the two
-//! cores); binary file 2,048,357 bytes, JSON 10,256,963 bytes; both read back equal. Every
-//! witness re-checked by KDL's FK afterwards: worst 1.0e-6 m, 8.7e-6 rad. The previous
-//! KDL-only map (16 orientations without roll) took 570 s wall / 329 s CPU and 14.0 MB of JSON.
-//! At 20 cm and 10 cm the pruned map is byte-identical to the unpruned one (`--no-prune`).
+//! Measured build times and map sizes for the Panda, each with its command line, are in
+//! `kinematics/RESULTS.md`.
 
 mod common;
 

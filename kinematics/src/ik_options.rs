@@ -151,9 +151,9 @@ pub struct RobustIkOptions {
     /// long attempts that sit in a local minimum. 0: no LMA attempts.
     pub lma_max_iterations: u32,
     /// Iterations of NR_JL when it repairs an LMA answer outside the limits, or of a whole
-    /// attempt when `lma_max_iterations` is 0 (default: 0, no NR_JL: on the Panda a restart is
-    /// cheaper than the repair — 97.8% vs 90.1% success in 5 ms, `examples/ik_bench.rs`).
-    /// Position-only targets never use NR_JL.
+    /// attempt when `lma_max_iterations` is 0 (default: 0, no NR_JL: on the Panda a restart
+    /// solves more targets in the budget than the repair does; figures in
+    /// `kinematics/RESULTS.md`). Position-only targets never use NR_JL.
     pub nr_jl_max_iterations: u32,
     /// Which solvers run (default: [`IkStrategy::Race`]).
     pub strategy: IkStrategy,

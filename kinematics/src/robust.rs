@@ -112,9 +112,9 @@ impl Chain {
     }
 
     /// Both solvers: KDL on the worker thread, optimisation here. The optimisation solver's
-    /// first attempt (from the seed, typically some tens of microseconds) runs before the
-    /// worker is woken, so that a target solved at once costs no hand-off between threads;
-    /// from the first restart on, both race.
+    /// first attempt (from the seed, one short LM run) runs before the worker is woken, so
+    /// that a target solved at once costs no hand-off between threads; from the first restart
+    /// on, both race.
     fn race(&self, race: &Arc<Race>) -> Result<Option<Candidate>, KinematicsError> {
         let worker = self
             .kdl_worker()

@@ -53,6 +53,8 @@ fn round_trips(
         );
         solved += 1;
     }
+    // The counts are in kinematics/RESULTS.md (`--nocapture` shows them).
+    eprintln!("round trips: {kind:?}, rng seed {rng_seed}: {solved}/{n}");
     solved
 }
 
@@ -70,7 +72,7 @@ fn nr_jl_round_trip_planar() {
     let c = planar();
     let options = IkOptions::kdl_default(IkSolverKind::NrJl);
     let solved = round_trips(&c, IkSolverKind::NrJl, &options, 2, 50, 0.5, (1e-5, 1e-5));
-    // Measured with KDL 1.5.1: 49/50 (one E_MAX_ITERATIONS_EXCEEDED).
+    // A few hit E_MAX_ITERATIONS_EXCEEDED (the count is in RESULTS.md).
     assert!(solved >= 45, "{solved}/50");
 }
 
@@ -88,8 +90,8 @@ fn nr_jl_round_trip_spatial_6dof() {
     let c = spatial();
     let options = IkOptions::kdl_default(IkSolverKind::NrJl);
     let solved = round_trips(&c, IkSolverKind::NrJl, &options, 4, 50, 0.4, (1e-5, 1e-5));
-    // Measured with KDL 1.5.1: 45/50; the rest hit E_MAX_ITERATIONS_EXCEEDED (NR_JL clamps its
-    // iterates onto the limits and can stall there; 2000 iterations only reach 46/50).
+    // Some hit E_MAX_ITERATIONS_EXCEEDED: NR_JL clamps its iterates onto the limits and can
+    // stall there, and more iterations hardly help (the counts are in RESULTS.md).
     assert!(solved >= 40, "{solved}/50");
 }
 
@@ -102,7 +104,7 @@ fn ik_from_far_seeds_mostly_succeeds_and_never_lies() {
         let mut options = IkOptions::kdl_default(kind);
         options.lma_weights = [1.0; 6];
         let solved = round_trips(&c, kind, &options, 5, 40, 10.0, (1e-5, 1e-5));
-        // Measured with KDL 1.5.1: LMA 16/40, NR_JL 21/40.
+        // The counts (about half) are in RESULTS.md.
         assert!(solved >= 10, "{kind:?}: only {solved}/40");
     }
 }

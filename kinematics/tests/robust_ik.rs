@@ -18,7 +18,8 @@ fn options() -> RobustIkOptions {
 
 #[test]
 fn restarts_solve_every_reachable_target_from_far_seeds() {
-    // Plain LMA / NR_JL solve 16/40 and 21/40 of these cases (tests/ik.rs, far seeds).
+    // Plain LMA / NR_JL from far seeds like these solve only about half of their cases
+    // (tests/ik.rs, ik_from_far_seeds_mostly_succeeds_and_never_lies; counts in RESULTS.md).
     let c = spatial();
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for i in 0..40 {

@@ -13,19 +13,16 @@
 //!   budget, a fixed number of attempts and a seed derived from
 //!   [`ReachabilityOptions::rng_seed`], the voxel and the orientation: the same options give the
 //!   same map, bit for bit, whatever the thread count or the machine's load. Every solution is
-//!   within the limits and checked by KDL's FK before it is counted.
+//!   within the limits and checked by KDL's FK before it is counted, so scores are lower
+//!   bounds: an orientation the IK missed counts as unreachable.
 //! - **Pruning.** A voxel none of whose points lies in the reach-bound ball is not tried
 //!   (conservative: no point of it can be reached, so no solution is lost).
 //! - **Files.** A compact, versioned, checksummed binary format ([`ReachabilityMap::save`],
 //!   [`ReachabilityMap::load`]; layout in [`ReachabilityMap::to_bytes`]) and JSON
 //!   ([`ReachabilityMap::save_json`], [`ReachabilityMap::load_json`]). Loading checks every field.
 //!
-//! Measured (`examples/reach_map.rs` has the command): the Panda at 5 cm with the default 64
-//! orientations, 47,944 voxels tried, 26,950 reachable, 483 s wall on two busy cores, 2.0 MB
-//! binary (10.3 MB JSON). On the Panda at 20 cm the defaults (4 attempts + 4 neighbour seeds)
-//! solve 14,835 (voxel, orientation) pairs in 8.7 s, against 15,024 with 32 attempts + 16
-//! neighbour seeds in 63 s and 13,378 with 4 attempts and no second pass: scores are lower
-//! bounds, about 1% low; the reachable voxels were the same 415 in all three settings.
+//! Build times, map sizes and how much the IK settings change the scores are in
+//! `kinematics/RESULTS.md`, each with its command.
 
 mod format;
 
@@ -70,9 +67,9 @@ pub struct ReachabilityOptions {
     /// the solution of each of this many nearest solved orientations of the same voxel
     /// (default: 4; 0: no second pass).
     pub neighbour_seeds: usize,
-    /// The IK solver (default: [`IkStrategy::Optimisation`]: on the Panda at 20 cm with 64
-    /// orientations and no second pass, 7.5 s against 111 s for KDL's LMA restarts, with the
-    /// same reachable voxels). [`IkStrategy::Kdl`] is also accepted;
+    /// The IK solver (default: [`IkStrategy::Optimisation`]: on the Panda it finds the same
+    /// reachable voxels as KDL's LMA restarts in a fraction of the time; figures in
+    /// `kinematics/RESULTS.md`). [`IkStrategy::Kdl`] is also accepted;
     /// [`IkStrategy::Race`] is rejected because which racer wins depends on thread timing, so
     /// the map would not be reproducible.
     pub ik_strategy: IkStrategy,
