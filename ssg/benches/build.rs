@@ -1,8 +1,9 @@
 //! Building the SSG over a spatial grid: 100 to 100,000 arms at a constant, realistic density
 //! (about one arm base per square metre of floor, bases 0-0.5 m high, reaches 0.6-0.9 m, i.e.
-//! LR Mate to Panda sized arms; each arm overlaps about seven others), fixed seed.
+//! LR Mate to Panda sized arms), fixed seed. The edge counts and mean degrees it prints, and
+//! measured times, are in `ssg/RESULTS.md`.
 //!
-//! `cargo bench -p ssg --bench build`
+//! `cargo bench -p ssg --bench build` (`-- --test` runs each benchmark once).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Point3};
