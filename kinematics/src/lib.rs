@@ -47,8 +47,8 @@
 //! # Ok::<(), kinematics::KinematicsError>(())
 //! ```
 
-// Modules in dependency order: each imports only modules named before it here, so there are
-// no import cycles.
+// The modules in dependency order (the declarations below are alphabetical): each imports
+// only modules named before it in this list, so there are no import cycles.
 // 1. Plain data, importing nothing of the crate: `joint` (joint and segment types),
 //    `ik_options` (options of every IK call).
 // 2. `error`; `convert` (KDL frames, URDF poses, IK parameters at the edge); `ffi` (the only
@@ -58,6 +58,7 @@
 // 3. `chain`: the `Chain` type.
 // 4. `Chain`'s methods by topic: `fk`, `ik` (KDL's solvers), `robust` (restarts and the race),
 //    `measures`; then `model` (the `Kinematics` trait) and `reach_map`.
+// 5. Tests only: `test_arms` (the shipped arm models as chains).
 mod chain;
 mod convert;
 mod error;
