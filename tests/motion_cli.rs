@@ -81,6 +81,7 @@ fn a_joint_goal_gives_a_timed_trajectory_valid_in_the_scene_and_within_the_limit
         .sum();
     assert!((segments - duration).abs() < 1e-9);
     let vmax: Vec<f64> = scene
+        .world()
         .chain("panda")
         .unwrap()
         .limits()
@@ -368,7 +369,7 @@ fn the_shelves_cell_starts_and_goals_are_valid_together_in_every_combination() {
 fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
     let (scenario, queries) = shelves_cell();
     let fresh = || scenario.build_scene().unwrap();
-    let mut scene = std::sync::Arc::new(fresh());
+    let scene = fresh();
     let moves: Vec<motion::multi::Move> = queries
         .iter()
         .map(|(robot, _, goal)| motion::multi::Move::joints(robot.clone(), goal.clone()))
@@ -377,7 +378,7 @@ fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
     config.seed = 3;
     config.time_limit = 20.0;
     let out = motion::multi::plan_prioritised(
-        &mut scene,
+        &scene,
         &moves,
         &motion::multi::PrioritisedOptions::default(),
         &config,
@@ -386,7 +387,7 @@ fn prioritised_planning_solves_the_shelves_cell_rechecked_finely() {
     assert!(out.is_complete(), "{:?}", out.failure);
     assert_eq!(out.motions.len(), 4);
     let mut check = fresh();
-    let fine = check.edge_resolution() / 4.0;
+    let fine = check.world().edge_resolution() / 4.0;
     assert_eq!(
         motion::multi::check_sequence(&mut check, &out.motions, fine).unwrap(),
         None
