@@ -1,10 +1,11 @@
-//! Scheme 2 of the thesis: tasks whose arm sets are disjoint can run at the same time.
+//! Scheme 2 of the thesis: jobs (for the SSG, [`Delivery`](crate::Delivery)s) whose arm sets are
+//! disjoint can run at the same time.
 
 use std::collections::BTreeSet;
 
-/// Groups tasks into rounds such that the arm sets of the tasks within a round are pairwise
-/// disjoint: greedy first fit in the order given (task `i` joins the first round none of whose
-/// arms it uses). Returns task indices per round.
+/// Groups jobs into rounds such that the arm sets of the jobs within a round are pairwise
+/// disjoint: greedy first fit in the order given (job `i` joins the first round none of whose
+/// arms it uses). Returns job indices per round.
 ///
 /// ```
 /// use std::collections::BTreeSet;
@@ -15,9 +16,9 @@ pub fn disjoint_rounds<T: Ord + Clone>(arm_sets: &[BTreeSet<T>]) -> Vec<Vec<usiz
     let mut rounds: Vec<(BTreeSet<T>, Vec<usize>)> = Vec::new();
     for (i, set) in arm_sets.iter().enumerate() {
         match rounds.iter_mut().find(|(used, _)| used.is_disjoint(set)) {
-            Some((used, tasks)) => {
+            Some((used, jobs)) => {
                 used.extend(set.iter().cloned());
-                tasks.push(i);
+                jobs.push(i);
             }
             None => rounds.push((set.clone(), vec![i])),
         }
