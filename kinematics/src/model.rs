@@ -3,10 +3,10 @@
 
 use nalgebra::{Isometry3, Matrix6xX};
 
-use crate::chain::{Chain, JointLimit};
+use crate::chain::Chain;
 use crate::error::KinematicsError;
-use crate::ik::IkSolverKind;
-use crate::robust::{IkStrategy, RobustIkOptions};
+use crate::ik_options::{IkSolverKind, IkStrategy, RobustIkOptions};
+use crate::joint::JointLimit;
 
 /// Forward and inverse kinematics of one serial arm. Poses are the tip in the arm's base
 /// frame; joint vectors have [`Kinematics::dof`] values.
@@ -79,7 +79,7 @@ impl Kinematics for Chain {
     ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), KinematicsError> {
         self.check_joint_vector("q", q)?;
         let mut jac = Matrix6xX::zeros(Chain::dof(self));
-        let tip = self.native().fk_jacobian(q, &mut jac);
+        let tip = self.rust_fk().fk_jacobian(q, &mut jac);
         Ok((tip, jac))
     }
 
@@ -114,7 +114,7 @@ impl Kinematics for Chain {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::chain::{ChainSegment, JointType};
+    use crate::joint::{ChainSegment, JointType};
     use nalgebra::Vector3;
 
     fn one_joint() -> Chain {
