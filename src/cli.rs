@@ -1,10 +1,11 @@
-//! Argument parsing and exit codes: 0 = done (a plan was produced), 1 = no plan exists or time ran
-//! out, 2 = bad input or an internal error. Errors print as one line with their cause chain.
+//! Argument parsing and dispatch to the subcommands (exit codes in `exit`). Errors print as one
+//! line with their cause chain.
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use crate::cmd;
+use crate::exit::{CmdResult, EXIT_ERROR};
 
 /// Relay plans pick-and-place work for teams of robot arms sharing a workspace.
 #[derive(Debug, Parser)]
@@ -29,14 +30,6 @@ pub enum Command {
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
 }
-
-/// A subcommand's result: `Ok(code)` for a normal outcome, `Err` for bad input or a failure.
-pub type CmdResult = anyhow::Result<ExitCode>;
-
-/// Exit code for "no plan exists / time ran out".
-pub const EXIT_NO_PLAN: u8 = 1;
-/// Exit code for bad input and internal errors.
-pub const EXIT_ERROR: u8 = 2;
 
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {

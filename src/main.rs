@@ -3,6 +3,7 @@ use std::process::ExitCode;
 
 mod cli;
 mod cmd;
+mod exit;
 
 fn main() -> ExitCode {
     cli::main()

@@ -24,7 +24,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use relay::scenario::{QueryGoal, Scenario};
 
-use crate::cli::CmdResult;
+use crate::exit::CmdResult;
 
 /// Arguments of `relay bench`.
 #[derive(Debug, Args)]

@@ -27,7 +27,7 @@ use motion::{PlanOutcome, PlannerConfig};
 use motion_bench::synthetic::{BoxProblem, JointBox};
 use serde::Deserialize;
 
-use crate::cli::{CmdResult, EXIT_NO_PLAN};
+use crate::exit::{CmdResult, EXIT_NO_PLAN};
 
 /// Arguments of `relay joints`.
 #[derive(Debug, Args)]

@@ -17,7 +17,7 @@ use motion::{Path, Solution};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use relay::scenario::Scenario;
 
-use crate::cli::{CmdResult, EXIT_NO_PLAN};
+use crate::exit::{CmdResult, EXIT_NO_PLAN};
 
 /// Arguments of `relay motion`.
 #[derive(Debug, Args)]

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::Args;
 use taskplan::cli::{Outcome, PddlArgs};
 
-use crate::cli::{CmdResult, EXIT_NO_PLAN};
+use crate::exit::{CmdResult, EXIT_NO_PLAN};
 
 /// Arguments of `relay pddl`.
 #[derive(Debug, Args)]

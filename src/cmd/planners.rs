@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
-use crate::cli::CmdResult;
+use crate::exit::CmdResult;
 
 /// Arguments of `relay planners`.
 #[derive(Debug, Args)]
