@@ -4,6 +4,7 @@ use std::process::ExitCode;
 mod cli;
 mod cmd;
 mod exit;
+mod json;
 
 fn main() -> ExitCode {
     cli::main()

@@ -233,6 +233,8 @@ fn bench_motion_prints_one_json_line_per_planner() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert_eq!(lines.len(), 2);
+    assert!(lines.iter().all(|l| l["type"] == "bench_motion"));
+    let lines: Vec<&serde_json::Value> = lines.iter().map(|l| &l["data"]).collect();
     for (l, name) in lines.iter().zip(["RRTConnect", "RRTstar"]) {
         assert_eq!(l["scene"], "panda_shelves");
         assert_eq!(l["planner"], name);
@@ -261,9 +263,11 @@ fn assert_mode_lines(o: &std::process::Output, scene: &str, queries: u64) {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
+    assert!(lines.iter().all(|l| l["type"] == "bench_modes"));
+    let lines: Vec<&serde_json::Value> = lines.iter().map(|l| &l["data"]).collect();
     let modes: Vec<&str> = lines.iter().map(|l| l["mode"].as_str().unwrap()).collect();
     assert_eq!(modes, ["prioritised", "centralised"]);
-    for l in &lines {
+    for l in lines {
         assert_eq!(l["scene"], scene);
         assert_eq!(l["arms"], 2);
         assert_eq!(l["queries"], queries);

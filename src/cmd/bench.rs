@@ -259,18 +259,15 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
             Mode::Centralised => "centralised",
         };
         if args.json {
-            writeln!(
-                out,
-                "{}",
-                serde_json::json!({
-                    "scene": scenario.name,
-                    "arms": r.arms,
-                    "mode": mode,
-                    "queries": r.queries,
-                    "success_rate": r.success_rate,
-                    "median_ms": r.median_ms,
-                })
-            )?;
+            let data = serde_json::json!({
+                "scene": scenario.name,
+                "arms": r.arms,
+                "mode": mode,
+                "queries": r.queries,
+                "success_rate": r.success_rate,
+                "median_ms": r.median_ms,
+            });
+            crate::json::line(&mut out, "bench_modes", data)?;
         } else {
             writeln!(
                 out,
@@ -350,19 +347,16 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
         let p95 = percentile(&times, 0.95);
         let rate = solved as f64 / args.queries.max(1) as f64;
         if args.json {
-            writeln!(
-                out,
-                "{}",
-                serde_json::json!({
-                    "scene": scenario.name,
-                    "planner": name,
-                    "queries": args.queries,
-                    "success_rate": rate,
-                    "median_ms": median,
-                    "p95_ms": p95,
-                    "checks_per_s": checks_per_s,
-                })
-            )?;
+            let data = serde_json::json!({
+                "scene": scenario.name,
+                "planner": name,
+                "queries": args.queries,
+                "success_rate": rate,
+                "median_ms": median,
+                "p95_ms": p95,
+                "checks_per_s": checks_per_s,
+            });
+            crate::json::line(&mut out, "bench_motion", data)?;
         } else {
             writeln!(
                 out,

@@ -159,11 +159,7 @@ pub fn run(args: &JointsArgs) -> CmdResult {
             "length": path.map(|p| p.length()),
             "path": path.map(|p| p.states().map(<[f64]>::to_vec).collect::<Vec<_>>()),
         });
-        writeln!(
-            out,
-            "{}",
-            serde_json::json!({"type": "motion", "data": data})
-        )?;
+        crate::json::line(&mut out, "motion", data)?;
     } else {
         writeln!(
             out,

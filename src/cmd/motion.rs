@@ -204,11 +204,7 @@ pub fn run(args: &MotionArgs) -> CmdResult {
             "segment_durations": trajectory.as_ref().map(Trajectory::segment_durations),
             "trajectory": samples,
         });
-        writeln!(
-            out,
-            "{}",
-            serde_json::json!({"type": "motion", "data": data})
-        )?;
+        crate::json::line(&mut out, "motion", data)?;
     } else {
         writeln!(
             out,

@@ -37,12 +37,11 @@ pub fn run(args: &PlannersArgs) -> CmdResult {
     let (major, minor, patch) = motion::ompl_version();
     if args.json {
         for info in &infos {
-            let line = serde_json::json!({"type": "planner", "data": info});
-            writeln!(out, "{line}")?;
+            crate::json::line(&mut out, "planner", info)?;
         }
         for (name, reason) in &unsupported {
-            let line = serde_json::json!({"type": "unsupported_planner", "data": {"name": name, "reason": reason}});
-            writeln!(out, "{line}")?;
+            let data = serde_json::json!({"name": name, "reason": reason});
+            crate::json::line(&mut out, "unsupported_planner", data)?;
         }
     } else {
         let noun = if infos.len() == 1 {
