@@ -151,4 +151,3 @@ fn check_in_limits(world: &World, robot: &str, q: &[f64]) -> Result<(), String> 
     }
     Ok(())
 }
-
