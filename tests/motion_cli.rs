@@ -1,7 +1,5 @@
 //! `relay motion` and `relay bench motion` end to end: a timed trajectory that is valid in the
 //! scene and within the URDF's velocity limits, tool-pose goals, exit codes and errors.
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use motion::MotionCheck;
 use relay::scenario::Scenario;
@@ -9,25 +7,8 @@ use relay::scenario::Scenario;
 const SHELVES: &str = "scenarios/panda_shelves.toml";
 const SHELVES_GOAL: &str = "2.029,0.0179,-2.4607,-1.6919,-1.2391,1.9765,2.0966";
 
-fn relay(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_relay"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run relay")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(o: &Output) -> serde_json::Value {
-    serde_json::from_slice(&o.stdout).expect("one JSON object")
-}
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
+mod common;
+use common::{json, relay, repo, stderr};
 
 /// The trajectory's samples as (t, q).
 fn samples(v: &serde_json::Value) -> Vec<(f64, Vec<f64>)> {

@@ -1,16 +1,16 @@
 //! `AStarGrid`, the lattice A*: optimal on its lattice (against a brute-force Dijkstra over the
 //! same lattice), "no path" proven as an outcome, strict parameters, determinism, every goal
 //! kind, and the planning scene's callers getting it through the same configuration.
+mod common;
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::sync::Arc;
 
-use motion::scene::{Geometry, World, plan_joint_motion};
+use motion::scene::plan_joint_motion;
 use motion::{
     Goal, JointBounds, MotionCheck, MotionError, PlanOutcome, Planner, PlannerConfig, Termination,
 };
 use motion_bench::synthetic::segment_enters_box;
-use nalgebra::{Isometry3, Translation3};
 
 // ---- the problems -------------------------------------------------------------------------------
 
@@ -754,22 +754,7 @@ fn solving_before_start_or_goal_is_an_error() {
 
 #[test]
 fn the_scene_plans_a_planar_3_link_arm_with_astargrid() {
-    let urdf = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/robots/planar_3link.urdf"
-    );
-    let mut world = World::new();
-    world
-        .add_robot("arm", urdf, "base_link", "tool", Isometry3::identity())
-        .unwrap();
-    // A post at x = 0.45 m in front of the arm, where the stretched arm points.
-    world
-        .add_obstacle(
-            "post",
-            Geometry::cuboid(0.1, 0.1, 0.5),
-            Isometry3::from_parts(Translation3::new(0.45, 0.0, 0.0), Default::default()),
-        )
-        .unwrap();
+    let world = common::planar_arm_and_post();
     let scene = world.into_scene();
     let start = [-1.0, 0.3, 0.2];
     let goal = [1.0, -0.3, -0.2];

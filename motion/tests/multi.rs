@@ -1,6 +1,8 @@
 //! Multi-arm planning: the prioritised planner moves an arm that is in the way, centralised and
 //! prioritised both solve a two-arm problem, every sequence re-checked at a fine resolution,
 //! the same seed gives the same result.
+mod common;
+use common::{PANDA, PLANAR};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::sync::Arc;
 
@@ -12,12 +14,6 @@ use motion::multi::{
 use motion::scene::{Scene, World};
 use motion_bench::{Mode, compare_modes, panda_cell};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-
-const PLANAR: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../assets/robots/planar_3link.urdf"
-);
-const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 
 /// Two planar 3-link arms (0.75 m reach) in one plane, bases 0.9 m apart facing each other:
 /// `a` at the origin pointing up (+y), `b` at x = 0.9 stretched towards `a` (its tip at x =

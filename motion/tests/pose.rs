@@ -1,5 +1,7 @@
 //! Tool-pose goals: a Panda at a table, IK solutions as goals, the path's final FK at the
 //! target, unreachable and colliding poses told apart, paths re-checked finely.
+mod common;
+use common::PANDA;
 use std::sync::Arc;
 
 use motion::PlannerConfig;
@@ -8,7 +10,6 @@ use motion::scene::{
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
 const TCP: &str = "panda_hand_tcp";
 

@@ -1,5 +1,7 @@
 //! The planning scene: collisions, distances, held objects, the allowed-collision matrix,
 //! edge checks, two robots, and a planned Panda motion re-checked densely.
+mod common;
+use common::PANDA;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::sync::Arc;
 
@@ -9,7 +11,6 @@ use motion::scene::{Body, Geometry, Scene, SceneError, World, plan_joint_motion}
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use proptest::prelude::*;
 
-const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 /// Franka's "ready" pose.
 const READY: [f64; 7] = [
     0.0,

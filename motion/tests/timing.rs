@@ -1,6 +1,7 @@
 //! Time parametrisation: the analytic durations, limits respected by finite differences of the
 //! samples, joints synchronised on the straight segment, typed errors, the `{t, q}` wire form,
 //! and a property test over random paths and limits.
+mod common;
 use motion::Path;
 use motion::timing::{Acceleration, TimedState, TimingError, TimingLimits, Trajectory};
 use proptest::prelude::*;
@@ -381,25 +382,10 @@ proptest! {
 #[test]
 fn a_planned_path_timed_with_the_urdf_limits_stays_collision_free() {
     use motion::PlannerConfig;
-    use motion::scene::{Geometry, World, plan_joint_motion};
-    use nalgebra::{Isometry3, Translation3};
+    use motion::scene::plan_joint_motion;
     use std::sync::Arc;
 
-    let urdf = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/robots/planar_3link.urdf"
-    );
-    let mut world = World::new();
-    world
-        .add_robot("arm", urdf, "base_link", "tool", Isometry3::identity())
-        .unwrap();
-    world
-        .add_obstacle(
-            "post",
-            Geometry::cuboid(0.1, 0.1, 0.5),
-            Isometry3::from_parts(Translation3::new(0.45, 0.0, 0.0), Default::default()),
-        )
-        .unwrap();
+    let world = common::planar_arm_and_post();
     let scene = Arc::new(world.into_scene());
     let mut config = PlannerConfig::new("AStarGrid").param("step", 0.2);
     config.simplify = true;

@@ -1,6 +1,8 @@
 //! The world/state split: one immutable world shared by many states and threads; a state is a
 //! small value whose copies are independent; mobile bases by step; held objects by grasp;
 //! planning from a shared scene.
+mod common;
+use common::PANDA;
 use std::sync::Arc;
 
 use motion::PlannerConfig;
@@ -8,7 +10,6 @@ use motion::multi::{Move, PrioritisedOptions, plan_prioritised};
 use motion::scene::{Geometry, Scene, SceneError, State, World};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
 const READY: [f64; 7] = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
 /// The arm stretched forward and down, its hand near the floor in front of the base.
 const REACH_DOWN: [f64; 7] = [0.0, 1.2, 0.0, -0.6, 0.0, 1.8, 0.785];
