@@ -207,3 +207,62 @@ fn pddl_syntax_errors_give_file_line_and_column() {
     assert!(e.contains("broken.pddl:"), "{e}");
     assert!(stdout(&o).is_empty());
 }
+
+/// Every `--json` output of every command is JSON Lines of one envelope: an object with exactly
+/// `type` (a snake_case word) and `data` (an object), whichever crate writes it.
+#[test]
+fn every_json_line_of_every_command_is_one_type_data_envelope() {
+    let runs: [&[&str]; 5] = [
+        &["planners", "--json"],
+        &["joints", "scenarios/joint_boxes.toml", "--json"],
+        &[
+            "motion",
+            "scenarios/panda_table.toml",
+            "--robot",
+            "panda",
+            "--to-pose",
+            "0.6,0.25,0.55,3.1416,0,0",
+            "--json",
+        ],
+        &[
+            "bench",
+            "motion",
+            "scenarios/panda_shelves.toml",
+            "--queries",
+            "2",
+            "--json",
+        ],
+        &[
+            "pddl",
+            "taskplan/tests/fixtures/kitchen/domain.pddl",
+            "taskplan/tests/fixtures/kitchen/problem-two-orders.pddl",
+            "--json",
+        ],
+    ];
+    let mut kinds = std::collections::BTreeSet::new();
+    for args in runs {
+        let o = relay(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let out = stdout(&o);
+        assert!(!out.trim().is_empty(), "{args:?}: no output");
+        for line in out.lines() {
+            let v: serde_json::Value = serde_json::from_str(line)
+                .unwrap_or_else(|e| panic!("{args:?}: not JSON ({e}): {line}"));
+            let obj = v.as_object().expect("an object");
+            let mut keys: Vec<&str> = obj.keys().map(String::as_str).collect();
+            keys.sort_unstable();
+            assert_eq!(keys, ["data", "type"], "{args:?}: {line}");
+            let kind = v["type"].as_str().expect("a string type");
+            assert!(
+                !kind.is_empty() && kind.chars().all(|c| c.is_ascii_lowercase() || c == '_'),
+                "{args:?}: type {kind:?}"
+            );
+            assert!(v["data"].is_object(), "{args:?}: data of {kind}");
+            kinds.insert(kind.to_owned());
+        }
+    }
+    // One kind per command at least: planner, motion, bench_motion, task_plan.
+    for k in ["planner", "motion", "bench_motion", "task_plan"] {
+        assert!(kinds.contains(k), "{k} missing from {kinds:?}");
+    }
+}

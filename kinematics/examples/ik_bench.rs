@@ -87,14 +87,6 @@ enum Pick {
     Closest,
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let rank = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
-    sorted[rank.min(sorted.len() - 1)]
-}
-
 fn main() -> ExitCode {
     let args = Args::parse();
     let chain = match args.chain.load("ik_bench") {
@@ -160,8 +152,8 @@ fn main() -> ExitCode {
         "samples": args.samples,
         "success_rate": solved as f64 / args.samples.max(1) as f64,
         "mean_ms": mean,
-        "median_ms": percentile(&times_ms, 50.0),
-        "p95_ms": percentile(&times_ms, 95.0),
+        "median_ms": relay_stats::percentile(&times_ms, 0.5),
+        "p95_ms": relay_stats::percentile(&times_ms, 0.95),
     });
     println!("{line}");
     ExitCode::SUCCESS

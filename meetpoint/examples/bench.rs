@@ -50,15 +50,6 @@ fn chain(name: &str) -> Chain {
     Chain::from_urdf_file(dir.join(file), base, tip).expect("shipped URDF")
 }
 
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let i = ((v.len() - 1) as f64 * p).round() as usize;
-    v[i]
-}
-
 /// Dense ground truth: every point of a 5 cm grid in the lens (above the support, outside the
 /// keep-out boxes) × 64 giver orientations (16 Fibonacci approach directions × 4 rolls), IK
 /// for both arms (8 restarts each), until one pair succeeds. True when a handover pose exists
@@ -303,7 +294,7 @@ fn main() {
                 n as f64 / feasible as f64
             }
         };
-        let median = percentile(&mut ms.clone(), 0.5);
+        let median = percentile(&mut ms, 0.5);
         let p95 = percentile(&mut ms, 0.95);
         println!(
             "{{\"pair\":\"{ga}-{ta}\",\"pairs\":{pairs},\"feasible\":{feasible},\"found\":{found},\
@@ -317,4 +308,10 @@ fn main() {
             percentile(&mut base_manip, 0.5),
         );
     }
+}
+
+/// The `p`-quantile of `v` ([`relay_stats::percentile`], sorting `v` first).
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    relay_stats::percentile(v, p)
 }

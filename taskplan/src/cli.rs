@@ -235,13 +235,12 @@ pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
         None
     };
     if args.json {
-        writeln!(
+        json_line(
             out,
-            "{}",
-            serde_json::json!({"type": "task_plan", "data": {
+            &serde_json::json!({
                 "outcome": "solved", "plan": plan.steps.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "cost": cost, "length": plan.len(),
                 "valid": verdict.as_ref().map(|v| v.is_valid()), "schedule": schedule, "stats": stats, "times": times, "task": info,
-                "search": args.search, "heuristic": args.heuristic}})
+                "search": args.search, "heuristic": args.heuristic}),
         )?;
     } else {
         write!(out, "{}", CostedPlan(&plan, cost, task.unit_cost))?;
@@ -287,11 +286,7 @@ fn write_no_plan(
     stats: &SearchStats,
 ) -> Result<(), Error> {
     if args.json {
-        writeln!(
-            out,
-            "{}",
-            serde_json::json!({"type": "task_plan", "data": data})
-        )?;
+        json_line(out, data)?;
     } else {
         let text = |k: &str| data[k].as_str().unwrap_or_default().to_owned();
         writeln!(out, "; {}: {}", text("outcome"), text("reason"))?;
@@ -352,12 +347,11 @@ fn run_concurrent(
         None
     };
     if args.json {
-        writeln!(
+        json_line(
             out,
-            "{}",
-            serde_json::json!({"type": "task_plan", "data": {
+            &serde_json::json!({
                 "outcome": "solved", "planner": "snap", "schedule": sch, "makespan": sch.makespan,
-                "valid": valid, "stats": stats, "times": times, "task": info}})
+                "valid": valid, "stats": stats, "times": times, "task": info}),
         )?;
     } else {
         write!(out, "{sch}")?;
@@ -382,4 +376,13 @@ fn run_concurrent(
         )?;
     }
     Ok(Outcome::Solved)
+}
+
+/// Writes one JSON Lines record `{"type": "task_plan", "data": data}`: the envelope of every
+/// `--json` output of the workspace's CLI (relay's `src/json.rs` writes the same for its other
+/// commands; taskplan depends on no other crate of the workspace, so it has its own four lines).
+fn json_line(out: &mut impl Write, data: &serde_json::Value) -> Result<(), Error> {
+    let envelope = serde_json::json!({ "type": "task_plan", "data": data });
+    writeln!(out, "{envelope}")?;
+    Ok(())
 }

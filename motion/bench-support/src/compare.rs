@@ -9,7 +9,7 @@ use motion::scene::{Scene, SceneError};
 use motion::{MotionCheck, PlannerConfig};
 
 use crate::queries::{MultiQuery, QuerySpace, random_queries};
-use crate::stats::median;
+use relay_stats::median;
 
 /// How a multi-arm query was solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]

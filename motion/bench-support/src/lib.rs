@@ -6,14 +6,15 @@
 //! - [`compare`]: prioritised against centralised planning on the same queries.
 //! - [`synthetic`]: a joint-space problem with box obstacles (`../shared/bench/synthetic7d.json`
 //!   is one) and the exact segment/box test its validity uses.
-//! - [`stats`]: the median and percentiles every benchmark reports.
+//! - [`stats`]: the median and percentiles every benchmark reports (the `relay-stats` crate).
 #![forbid(unsafe_code)]
 
 pub mod cell;
 pub mod compare;
 pub mod queries;
-pub mod stats;
 pub mod synthetic;
+
+pub use relay_stats as stats;
 
 pub use cell::{panda_cell, panda_cell_world};
 pub use compare::{Mode, ModeReport, compare_modes, compare_modes_in, compare_modes_on};

@@ -1,10 +1,13 @@
-//! Medians and percentiles, the one way every benchmark of the workspace reports them.
+//! Medians and percentiles, the one way every benchmark of the workspace reports them. No
+//! dependencies: the benches and examples of every crate (kinematics and meetpoint among them,
+//! which must not build OMPL) use it.
+#![forbid(unsafe_code)]
 
 /// The `p`-quantile (`p` in [0, 1]) of `sorted` (ascending), by linear interpolation between
 /// the closest ranks (numpy's default); NaN for an empty slice.
 ///
 /// ```
-/// use motion_bench::stats::percentile;
+/// use relay_stats::percentile;
 /// assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0], 0.5), 2.5);
 /// assert_eq!(percentile(&[1.0, 2.0, 3.0, 4.0], 1.0), 4.0);
 /// assert!(percentile(&[], 0.5).is_nan());
@@ -21,7 +24,7 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// The median of `values` (sorted here); NaN for none.
 ///
 /// ```
-/// assert_eq!(motion_bench::stats::median(vec![3.0, 1.0, 2.0]), 2.0);
+/// assert_eq!(relay_stats::median(vec![3.0, 1.0, 2.0]), 2.0);
 /// ```
 pub fn median(mut values: Vec<f64>) -> f64 {
     values.sort_by(f64::total_cmp);
