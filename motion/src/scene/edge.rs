@@ -96,8 +96,9 @@ impl Scene {
     /// Checks the straight joint-space edge `a -> b` of robot `robot`: the edge is cut into
     /// `n` equal steps so that no joint moves more than `resolution_rad` per step, and every
     /// state after `a` is checked with [`Scene::is_valid`] (`a` itself is taken as valid, as
-    /// OMPL's motion validators do). States are visited end first and then by bisection, so a
-    /// blocked edge is usually rejected after a few checks; on rejection the first invalid
+    /// OMPL's motion validators do). States are visited end first and then coarse to fine
+    /// (the one discrete walk of single and group checks), so a blocked edge is
+    /// usually rejected after a few checks; on rejection the first invalid
     /// step is found and `last_valid` is the fraction of the last valid step before it.
     ///
     /// Between two checked states the robot is not checked: a thin obstacle can slip

@@ -99,8 +99,8 @@ impl Scene {
     /// Checks the straight edge `a -> b` in the composite space of `robots` (their joint
     /// vectors concatenated in this order), all of them moving at once: cut into steps so that
     /// no joint moves more than `resolution_rad` per step, each state checked with
-    /// [`Scene::is_valid_together`] (`a` itself taken as valid; end state first, then by
-    /// bisection, as [`Scene::check_motion`]).
+    /// [`Scene::is_valid_together`] (`a` itself taken as valid; end state first, then coarse
+    /// to fine: the walk of [`Scene::check_motion`]).
     pub fn check_motion_together(
         &self,
         robots: &[&str],
