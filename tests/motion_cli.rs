@@ -431,3 +431,28 @@ fn bench_motion_arms_runs_the_scenarios_queries() {
         stderr(&o)
     );
 }
+
+#[test]
+fn bench_rejects_zero_queries_and_wraps_the_largest_seed() {
+    // No queries is bad input (it used to print NaN and exit 0).
+    let o = relay(&["bench", "motion", SHELVES, "--queries", "0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--queries"), "{}", stderr(&o));
+    // Seed u64::MAX + i wraps round (it overflowed in debug builds).
+    let o = relay(&[
+        "bench",
+        "motion",
+        SHELVES,
+        "--queries",
+        "2",
+        "--seed",
+        "18446744073709551615",
+        "--checks",
+        "100",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["type"], "bench_motion");
+    assert_eq!(v["data"]["queries"], 2);
+}

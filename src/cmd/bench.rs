@@ -49,10 +49,11 @@ pub struct MotionBenchArgs {
     /// (default: the scenario's planner).
     #[arg(long = "planner")]
     pub planners: Vec<String>,
-    /// Queries per planner: the scenario's queries in turn, each run with its own seed.
-    #[arg(long, default_value_t = 100)]
+    /// Queries per planner: the scenario's queries in turn, each run with its own seed (at
+    /// least 1).
+    #[arg(long, default_value_t = 100, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub queries: usize,
-    /// First seed; query i runs with seed + i.
+    /// First seed; query i runs with seed + i (wrapping round at 2^64).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Override the time limit per query (seconds).
@@ -71,10 +72,10 @@ pub struct MotionBenchArgs {
     /// the k-th multi-arm query, repeated in turn, each run with its own seed).
     #[arg(long, default_value = "shared")]
     pub queries_in: String,
-    /// One JSON line per planner:
-    /// `{"scene","planner","queries","success_rate","median_ms","p95_ms","checks_per_s"}`;
-    /// with `--arms`, one per mode:
-    /// `{"scene","arms","mode","queries","success_rate","median_ms"}`.
+    /// One JSON line per planner, `{"type":"bench_motion","data":{"scene","planner","queries",
+    /// "success_rate","median_ms","p95_ms","checks_per_s"}}`; with `--arms`, one per mode,
+    /// `{"type":"bench_modes","data":{"scene","arms","mode","queries","success_rate",
+    /// "median_ms"}}`.
     #[arg(long)]
     pub json: bool,
 }
@@ -317,7 +318,7 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
         let mut passes = 0u64;
         for i in 0..args.queries {
             let q = &queries[i % queries.len()];
-            config.seed = args.seed + i as u64;
+            config.seed = args.seed.wrapping_add(i as u64);
             let before = collision_checks_on_this_thread();
             let t = Instant::now();
             let solution = plan_joint_motion(&scene, &q.robot, &q.start, &q.goal, &config)
