@@ -155,6 +155,9 @@ pub(crate) fn solve(
     let dim: usize = movers.robots.iter().map(|&r| scene.dof_index(r)).sum();
     let name: Vec<&str> = movers.robots.iter().map(|&r| scene.robot_id(r)).collect();
     crate::scene::check_joint_vector(&name.join("+"), "start", start, dim)?;
+    // Checked here, before an attempt's configuration is derived from it (a NaN time limit
+    // would otherwise become the minimum budget).
+    config.validate()?;
     let began = Instant::now();
     let tolerance = scene.world().edge_tolerance();
     let attempts = if tolerance.is_some() {

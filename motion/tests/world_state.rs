@@ -251,3 +251,19 @@ fn planning_from_a_shared_scene_leaves_it_as_it_was() {
     assert_eq!(also.state(), &state);
     assert_eq!(out.end.configuration(&w, "p").unwrap(), &goal);
 }
+
+#[test]
+fn a_nan_time_limit_is_an_error_not_a_minimum_budget() {
+    // The planning layer derives each attempt's budget from the time limit; a NaN one must be
+    // refused before that (it became the 1 ms minimum and planned).
+    for tolerance in [None, Some(0.02)] {
+        let mut w = world();
+        w.set_edge_tolerance(tolerance).unwrap();
+        let scene = Arc::new(w.into_scene());
+        let mut config = PlannerConfig::new("RRTConnect");
+        config.time_limit = f64::NAN;
+        let err = motion::scene::plan_joint_motion(&scene, "p", &READY, &READY, &config)
+            .expect_err("a NaN time limit is bad input");
+        assert!(err.to_string().contains("time_limit"), "{err}");
+    }
+}
