@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::error::{GuessError, MeetpointError};
 use crate::feasibility::{MeetPoint, Rejection, verify};
 use crate::guess::{Candidate, CandidateKind, Lens, Sphere};
-use crate::objective::{Cost, Evaluation, GuessDistance, LimitProximity, ManipulabilityLoss};
+use crate::objective::{Cost, Evaluation};
 use crate::options::MeetpointOptions;
 use crate::problem::HandoverProblem;
 use crate::solver;
@@ -479,23 +479,7 @@ pub(crate) fn cost_of(
     target: Point3<f64>,
     x: &[f64],
 ) -> f64 {
-    let w = options.weights;
-    let cost = Cost {
-        terms: vec![
-            Box::new(GuessDistance {
-                target,
-                weight: w.guess,
-            }),
-            Box::new(LimitProximity {
-                giver: problem.giver.kinematics.joint_limits().to_vec(),
-                taker: problem.taker.kinematics.joint_limits().to_vec(),
-                weight: w.limits,
-            }),
-            Box::new(ManipulabilityLoss {
-                weight: w.manipulability,
-            }),
-        ],
-    };
+    let cost = Cost::of_problem(problem, options, target);
     Evaluation::new(problem, x).map_or(f64::INFINITY, |e| cost.value(&e, None))
 }
 

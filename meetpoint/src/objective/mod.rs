@@ -132,7 +132,34 @@ pub(crate) struct Cost<'p> {
     pub terms: Vec<Box<dyn Objective + 'p>>,
 }
 
-impl Cost<'_> {
+impl<'p> Cost<'p> {
+    /// The refinement's cost for `problem`: distance of the object from `target` (the guess),
+    /// joint-limit proximity and loss of manipulability of both arms, weighted by
+    /// `options.weights`.
+    pub(crate) fn of_problem(
+        problem: &crate::problem::HandoverProblem<'_>,
+        options: &crate::options::MeetpointOptions,
+        target: nalgebra::Point3<f64>,
+    ) -> Cost<'p> {
+        let w = options.weights;
+        Cost {
+            terms: vec![
+                Box::new(GuessDistance {
+                    target,
+                    weight: w.guess,
+                }),
+                Box::new(LimitProximity {
+                    giver: problem.giver.kinematics.joint_limits().to_vec(),
+                    taker: problem.taker.kinematics.joint_limits().to_vec(),
+                    weight: w.limits,
+                }),
+                Box::new(ManipulabilityLoss {
+                    weight: w.manipulability,
+                }),
+            ],
+        }
+    }
+
     pub(crate) fn value(&self, eval: &Evaluation, mut grad: Option<&mut [f64]>) -> f64 {
         if let Some(g) = grad.as_deref_mut() {
             g.fill(0.0);

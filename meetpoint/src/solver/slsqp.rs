@@ -16,7 +16,7 @@ use std::f64::consts::PI;
 use nalgebra::Point3;
 use slsqp::StopTols;
 
-use crate::objective::{Cost, Evaluation, GuessDistance, LimitProximity, ManipulabilityLoss};
+use crate::objective::{Cost, Evaluation};
 use crate::options::MeetpointOptions;
 use crate::problem::{HandoverProblem, HandoverState};
 
@@ -109,23 +109,7 @@ pub(crate) fn refine(
         cache: RefCell::new(None),
         failed: RefCell::new(false),
     };
-    let w = options.weights;
-    let cost = Cost {
-        terms: vec![
-            Box::new(GuessDistance {
-                target,
-                weight: w.guess,
-            }),
-            Box::new(LimitProximity {
-                giver: problem.giver.kinematics.joint_limits().to_vec(),
-                taker: problem.taker.kinematics.joint_limits().to_vec(),
-                weight: w.limits,
-            }),
-            Box::new(ManipulabilityLoss {
-                weight: w.manipulability,
-            }),
-        ],
-    };
+    let cost = Cost::of_problem(problem, options, target);
     let n = seed.len();
     // The best iterate that meets the constraints to the kept tolerances. NLopt's SLSQP
     // returns the best point that meets every constraint exactly (tolerance 0 in the `slsqp`
