@@ -95,6 +95,10 @@ pub struct RobotSpec {
     pub tip_link: String,
     /// Where the base link stands in the world.
     pub base: Isometry3<f64>,
+    /// The tool frame in the tip link's frame: z the approach axis, y the closing direction
+    /// of the fingers (default: the tip link itself). Grasps are tool poses, so one object's
+    /// grasps serve every vendor's gripper.
+    pub tool: Isometry3<f64>,
     /// Initial joint values, if given.
     pub start: Option<Vec<f64>>,
     /// Base poses of a mobile base from a step on, sorted by step.
@@ -233,6 +237,70 @@ pub struct Scenario {
     pub queries: Vec<QuerySpec>,
     /// The planner table (default: RRTConnect with its defaults).
     pub planner: PlannerConfig,
+    /// Settings of `relay plan`'s pipeline (the `[plan]` table).
+    pub plan: PlanSettings,
+}
+
+/// How `relay plan` picks the chain of arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RouteRule {
+    /// The fewest handovers (BFS, the thesis's Def. 4.2.4) (default).
+    #[default]
+    FewestHandovers,
+    /// The least obstacle cost: the number of obstacles under each arm's workspace
+    /// (Dijkstra, Defs. 4.2.5-4.2.7).
+    ObstacleCount,
+    /// The least obstacle volume under the arms' workspaces (the thesis's future work).
+    ObstacleVolume,
+}
+
+/// The `[plan]` table: fixed waits of the thesis's eq. 2.1.1, approach distance, time
+/// parametrisation and route rule.
+///
+/// ```toml
+/// [plan]
+/// pick_wait = 0.5        # seconds the gripper takes to close on an object (default 0.5)
+/// release_wait = 0.5     # seconds to open and let go (default 0.5)
+/// handover_wait = 1.0    # seconds both hands hold the object at a meet point (default 1.0)
+/// approach = 0.06        # metres the tool backs off along its approach axis (default 0.06)
+/// acceleration = 3.0     # joint acceleration limit, rad/s^2 (URDF has none; default 3.0)
+/// default_velocity = 1.0 # rad/s for joints whose URDF gives no velocity (default: error)
+/// handover_gap = 0.0     # metres between the tools for an object with one grasp (default 0)
+/// route = "fewest_handovers"   # or "obstacle_count", "obstacle_volume"
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSettings {
+    /// Wait at a pick (s).
+    pub pick_wait: f64,
+    /// Wait at a release (s).
+    pub release_wait: f64,
+    /// Wait at a handover (s).
+    pub handover_wait: f64,
+    /// Approach and back-off distance along the tool's z axis (m).
+    pub approach: f64,
+    /// Joint acceleration limit (rad/s² or m/s²).
+    pub acceleration: f64,
+    /// Velocity for joints without a URDF velocity limit.
+    pub default_velocity: Option<f64>,
+    /// Gap between the two tools of the default (facing) relation (m).
+    pub handover_gap: f64,
+    /// How the chain of arms is chosen.
+    pub route: RouteRule,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        PlanSettings {
+            pick_wait: 0.5,
+            release_wait: 0.5,
+            handover_wait: 1.0,
+            approach: 0.06,
+            acceleration: 3.0,
+            default_velocity: None,
+            handover_gap: 0.0,
+            route: RouteRule::FewestHandovers,
+        }
+    }
 }
 
 /// Builds errors that name the file.
@@ -446,6 +514,52 @@ impl Ctx<'_> {
     }
 }
 
+fn plan_settings(ctx: &Ctx<'_>, raw: &raw::PlanSettings) -> Result<PlanSettings, ScenarioError> {
+    let d = PlanSettings::default();
+    let non_negative = |key: &str, v: Option<f64>, default: f64| match v {
+        None => Ok(default),
+        Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Some(x) => Err(ctx.err(
+            format!("plan.{key}"),
+            format!("must be a finite number >= 0, not {x}"),
+        )),
+    };
+    let positive = |key: &str, v: Option<f64>, default: f64| match v {
+        None => Ok(default),
+        Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+        Some(x) => Err(ctx.err(
+            format!("plan.{key}"),
+            format!("must be a positive number, not {x}"),
+        )),
+    };
+    let route = match raw.route.as_deref() {
+        None | Some("fewest_handovers") => RouteRule::FewestHandovers,
+        Some("obstacle_count") => RouteRule::ObstacleCount,
+        Some("obstacle_volume") => RouteRule::ObstacleVolume,
+        Some(other) => {
+            return Err(ctx.err(
+                "plan.route",
+                format!(
+                    "unknown route rule '{other}' (rules: fewest_handovers, obstacle_count, obstacle_volume)"
+                ),
+            ));
+        }
+    };
+    Ok(PlanSettings {
+        pick_wait: non_negative("pick_wait", raw.pick_wait, d.pick_wait)?,
+        release_wait: non_negative("release_wait", raw.release_wait, d.release_wait)?,
+        handover_wait: non_negative("handover_wait", raw.handover_wait, d.handover_wait)?,
+        approach: non_negative("approach", raw.approach, d.approach)?,
+        acceleration: positive("acceleration", raw.acceleration, d.acceleration)?,
+        default_velocity: match raw.default_velocity {
+            None => None,
+            Some(v) => Some(positive("default_velocity", Some(v), 1.0)?),
+        },
+        handover_gap: non_negative("handover_gap", raw.handover_gap, d.handover_gap)?,
+        route,
+    })
+}
+
 fn place_or(place: &str) -> String {
     let p = place.trim_end_matches('.');
     if p.is_empty() {
@@ -559,6 +673,7 @@ impl Scenario {
             let place = format!("robots[{i}]");
             let urdf = ctx.path(&format!("{place}.urdf"), &r.urdf)?;
             let base = ctx.raw_pose(&format!("{place}.base"), &r.base)?;
+            let tool = ctx.raw_pose(&format!("{place}.tool"), &r.tool)?;
             if let Some(q) = &r.start {
                 ctx.finite(&format!("{place}.start"), q, None)?;
             }
@@ -580,6 +695,7 @@ impl Scenario {
                 base_link: r.base_link.clone(),
                 tip_link: r.tip_link.clone(),
                 base,
+                tool,
                 start: r.start.clone(),
                 base_steps,
             });
@@ -731,6 +847,8 @@ impl Scenario {
             .unwrap_or_else(|| PlannerConfig::new("RRTConnect"));
         planner.validate().map_err(|e| ctx.err("planner", e))?;
 
+        let plan = plan_settings(&ctx, &file.plan)?;
+
         let name = file.name.unwrap_or_else(|| {
             path.file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -749,6 +867,7 @@ impl Scenario {
             events,
             queries,
             planner,
+            plan,
         })
     }
 

@@ -26,6 +26,22 @@ pub(super) struct File {
     #[serde(default)]
     pub queries: Vec<Query>,
     pub planner: Option<PlannerConfig>,
+    #[serde(default)]
+    pub plan: PlanSettings,
+}
+
+/// The `[plan]` table: settings of `relay plan`'s pipeline.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PlanSettings {
+    pub pick_wait: Option<f64>,
+    pub release_wait: Option<f64>,
+    pub handover_wait: Option<f64>,
+    pub approach: Option<f64>,
+    pub acceleration: Option<f64>,
+    pub default_velocity: Option<f64>,
+    pub handover_gap: Option<f64>,
+    pub route: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -61,6 +77,9 @@ pub(super) struct Robot {
     pub tip_link: String,
     #[serde(default)]
     pub base: Pose,
+    /// The tool frame in the tip link's frame (z approach, y closing).
+    #[serde(default)]
+    pub tool: Pose,
     /// Initial joint values (default: zeros clamped into the limits).
     pub start: Option<Vec<f64>>,
     /// Base poses of a mobile robot from step `k` on.

@@ -280,13 +280,7 @@ impl Scene {
             Placement::Held { robot, link, grasp } => {
                 let (r, l) = (*robot, *link);
                 let rb = &self.world.robots[r];
-                let mut touch: Vec<usize> = (0..rb.links.len())
-                    .filter(|&k| rb.links[k].group == rb.links[l].group)
-                    .collect();
-                touch.extend(&rb.neighbours[l]);
-                touch.push(l);
-                touch.sort_unstable();
-                touch.dedup();
+                let touch = rb.touch_links(l);
                 let pose = rb.link_pose(&self.posed[r].frames, l) * grasp;
                 let a = Attachment {
                     robot: r,

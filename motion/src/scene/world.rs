@@ -261,6 +261,18 @@ impl World {
         Ok(r.links.iter().map(|l| l.name.clone()).collect())
     }
 
+    /// The links of `robot` that an object held by `link` may touch (the holding link, the
+    /// links rigidly joined to it and its URDF parent and children: hand, fingers, flange).
+    /// A pick's approach lets these touch the object it is about to grasp.
+    pub fn touch_links(&self, robot: &str, link: &str) -> Result<Vec<String>, SceneError> {
+        let r = &self.robots[self.robot_index(robot)?];
+        let l = r.link_index(link)?;
+        Ok(r.touch_links(l)
+            .into_iter()
+            .map(|k| r.links[k].name.clone())
+            .collect())
+    }
+
     /// The planner's bounds for the robot: the URDF limits, with continuous joints bounded to
     /// `[-pi, pi]` (a path then never wraps around; a goal given outside that range must be
     /// normalised by the caller).

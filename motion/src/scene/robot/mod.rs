@@ -149,6 +149,19 @@ pub(crate) struct Robot {
 }
 
 impl Robot {
+    /// The links an object held by link `l` may touch: `l`, the links rigidly joined to it
+    /// and its URDF parent and children (sorted indices).
+    pub(crate) fn touch_links(&self, l: usize) -> Vec<usize> {
+        let mut touch: Vec<usize> = (0..self.links.len())
+            .filter(|&k| self.links[k].group == self.links[l].group)
+            .collect();
+        touch.extend(&self.neighbours[l]);
+        touch.push(l);
+        touch.sort_unstable();
+        touch.dedup();
+        touch
+    }
+
     /// Number of joints.
     pub(crate) fn dof(&self) -> usize {
         self.limits.len()

@@ -1,0 +1,153 @@
+//! The Shared Space Graph of a scenario (thesis ch. 3-4): each robot an arm with its real
+//! workspace — the reach sphere of its tool, estimated from its kinematics (the tool
+//! positions of seeded random joint vectors and the smallest ball around them,
+//! [`meetpoint::Arm::new`]) — and the scenario's obstacles as bounding spheres for the
+//! obstacle costs. At step `k` every mobile base stands where its `base_steps` put it.
+use std::sync::Arc;
+
+use meetpoint::Sphere;
+use motion::scene::{Geometry, World};
+use nalgebra::{Isometry3, Point3};
+use ssg::{Arm, ArmId, Obstacle, ReachSphere, SharedSpaceGraph};
+
+use crate::scenario::{Scenario, ScenarioError};
+
+/// One robot as the graph sees it.
+#[derive(Debug, Clone)]
+pub struct ArmInfo {
+    /// The scenario's robot id.
+    pub robot: String,
+    /// The graph's id (the robot's index in the scenario).
+    pub id: ArmId,
+    /// The chain's base pose at this step.
+    pub base: Isometry3<f64>,
+    /// The tool frame in the tip link's frame.
+    pub tool: Isometry3<f64>,
+    /// The tool's reach sphere in the world at this step.
+    pub reach: Sphere,
+}
+
+/// The SSG of a scenario at one step, with the robot behind every arm.
+#[derive(Debug)]
+pub struct ScenarioGraph {
+    /// The step.
+    pub step: usize,
+    /// The graph (arm ids are robot indices).
+    pub graph: SharedSpaceGraph,
+    /// The arms, in scenario order.
+    pub arms: Vec<ArmInfo>,
+}
+
+/// The reach sphere of each robot in its base frame, estimated once (mobile bases move the
+/// sphere with them).
+#[derive(Debug, Clone)]
+pub struct Reaches {
+    /// Centre (chain base frame) and radius per robot, scenario order.
+    pub local: Vec<(Point3<f64>, f64)>,
+}
+
+impl Reaches {
+    /// Estimates every robot's reach sphere from its kinematics (3000 seeded samples each).
+    pub fn estimate(scenario: &Scenario, world: &World) -> Result<Reaches, ScenarioError> {
+        let mut local = Vec::with_capacity(scenario.robots.len());
+        for (i, r) in scenario.robots.iter().enumerate() {
+            let place = format!("robots[{i}]");
+            let chain = world.chain(&r.id).map_err(|e| err(scenario, &place, e))?;
+            let arm = meetpoint::Arm::new(chain, Isometry3::identity(), r.tool)
+                .map_err(|e| err(scenario, &place, e))?;
+            local.push((arm.reach.centre, arm.reach.radius));
+        }
+        Ok(Reaches { local })
+    }
+}
+
+fn err(s: &Scenario, place: &str, e: impl std::fmt::Display) -> ScenarioError {
+    ScenarioError {
+        file: s.path.clone(),
+        place: place.into(),
+        message: e.to_string(),
+    }
+}
+
+/// The bounding sphere of a shape at `pose`.
+pub fn bounding_sphere(g: &Geometry, pose: &Isometry3<f64>) -> (Point3<f64>, f64) {
+    let c = Point3::from(pose.translation.vector);
+    let r = match g {
+        Geometry::Box { size } => size.norm() / 2.0,
+        Geometry::Sphere { radius } => *radius,
+        Geometry::Cylinder { radius, length } => radius.hypot(length / 2.0),
+        Geometry::Capsule { radius, length } => radius + length / 2.0,
+        Geometry::ConvexMesh { points } => {
+            points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max)
+        }
+        Geometry::TriangleMesh { vertices, .. } => {
+            vertices.iter().map(|p| p.coords.norm()).fold(0.0, f64::max)
+        }
+    };
+    (c, r)
+}
+
+impl ScenarioGraph {
+    /// The graph at step `step` (0: the scenario's base poses).
+    pub fn build(
+        scenario: &Scenario,
+        world: &Arc<World>,
+        reaches: &Reaches,
+        step: usize,
+    ) -> Result<ScenarioGraph, ScenarioError> {
+        let mut arms = Vec::with_capacity(scenario.robots.len());
+        let mut nodes = Vec::with_capacity(scenario.robots.len());
+        for (i, r) in scenario.robots.iter().enumerate() {
+            let place = format!("robots[{i}]");
+            let base = world
+                .base_pose_at(&r.id, step)
+                .map_err(|e| err(scenario, &place, e))?;
+            let (c, radius) = reaches.local[i];
+            let ws = ReachSphere::with_center(c, radius).map_err(|e| err(scenario, &place, e))?;
+            let id = ArmId(i as u32);
+            nodes.push(Arm::new(id, base, ws).with_label(r.id.clone()));
+            arms.push(ArmInfo {
+                robot: r.id.clone(),
+                id,
+                base,
+                tool: r.tool,
+                reach: Sphere::new(base * c, radius),
+            });
+        }
+        let obstacles = scenario
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let (c, r) = bounding_sphere(&o.geometry, &o.pose);
+                Obstacle::new(c, r).map_err(|e| err(scenario, &format!("obstacles[{i}]"), e))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let graph =
+            SharedSpaceGraph::build(nodes, obstacles).map_err(|e| err(scenario, "robots", e))?;
+        Ok(ScenarioGraph { step, graph, arms })
+    }
+
+    /// The robot id of a graph arm.
+    pub fn robot(&self, id: ArmId) -> &str {
+        &self.arms[id.0 as usize].robot
+    }
+
+    /// The robots whose reach sphere holds `p`.
+    pub fn robots_reaching(&self, p: &Point3<f64>) -> Vec<String> {
+        self.graph
+            .arms_reaching(p)
+            .into_iter()
+            .map(|id| self.robot(id).to_owned())
+            .collect()
+    }
+
+    /// The connected components, as robot ids.
+    pub fn components(&self) -> Vec<Vec<String>> {
+        self.graph
+            .components()
+            .into_iter()
+            .map(|c| c.into_iter().map(|id| self.robot(id).to_owned()).collect())
+            .collect()
+    }
+}

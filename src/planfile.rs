@@ -1,0 +1,283 @@
+//! The plan file (JSON): what `relay plan` writes and `relay validate` (and `relay view`)
+//! read. Data only — no planning code — so the validator that reads it shares nothing with
+//! the planner that wrote it.
+//!
+//! Contract (DESIGN.md, the pipeline issue): snake_case; times in seconds from the plan's
+//! start; poses `{"xyz": [x, y, z], "quat": [w, x, y, z]}` in the world frame; joint vectors
+//! in chain order from the robot's `base_link` to its `tip_link`. Between two samples of a
+//! trajectory an arm's joints move linearly; before its first motion an arm rests at its
+//! scenario start, between motions where it stopped. An attached object's pose is the tool
+//! pose times the inverse of its grasp (the scenario's grasp, a tool pose in the object's
+//! frame). During an arm's `pick` and `handover` motions and the `retreat` right after it
+//! releases an object, that object may touch the arm's hand (the tool link's touch links,
+//! [`motion::scene::World::touch_links`]), as a gripper closing on it does.
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::Context;
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+
+/// A world-frame pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseJson {
+    /// Translation (metres).
+    pub xyz: [f64; 3],
+    /// Unit quaternion `[w, x, y, z]`.
+    pub quat: [f64; 4],
+}
+
+impl From<&Isometry3<f64>> for PoseJson {
+    fn from(p: &Isometry3<f64>) -> Self {
+        let t = p.translation.vector;
+        let q = p.rotation.quaternion();
+        PoseJson {
+            xyz: [t.x, t.y, t.z],
+            quat: [q.w, q.i, q.j, q.k],
+        }
+    }
+}
+
+impl PoseJson {
+    /// The pose, or `None` when a value is not finite or the quaternion is not unit
+    /// (within 1e-6).
+    pub fn to_isometry(&self) -> Option<Isometry3<f64>> {
+        if !self.xyz.iter().chain(&self.quat).all(|v| v.is_finite()) {
+            return None;
+        }
+        let [w, x, y, z] = self.quat;
+        let q = Quaternion::new(w, x, y, z);
+        if (q.norm() - 1.0).abs() > 1e-6 {
+            return None;
+        }
+        Some(Isometry3::from_parts(
+            Translation3::new(self.xyz[0], self.xyz[1], self.xyz[2]),
+            UnitQuaternion::from_quaternion(q),
+        ))
+    }
+}
+
+/// A robot of the plan: its id and joint names in chain order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotEntry {
+    /// The scenario's robot id.
+    pub id: String,
+    /// Joint names, chain order.
+    pub joints: Vec<String>,
+}
+
+/// A meet point of a task's chain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeetPointEntry {
+    /// The giving arm.
+    pub from: String,
+    /// The taking arm.
+    pub to: String,
+    /// The object's pose at the handover.
+    pub object_pose: PoseJson,
+    /// The giver's joints there.
+    pub q_from: Vec<f64>,
+    /// The taker's joints there.
+    pub q_to: Vec<f64>,
+    /// The giver's grasp id.
+    pub grasp_from: String,
+    /// The taker's grasp id.
+    pub grasp_to: String,
+}
+
+/// One task of the plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskEntry {
+    /// The object moved.
+    pub object: String,
+    /// The chain of arms, first to last.
+    pub arms: Vec<String>,
+    /// When its first motion starts.
+    pub start: f64,
+    /// When its last motion (or wait) ends.
+    pub end: f64,
+    /// The goal pose of the object.
+    pub goal: PoseJson,
+    /// Meet points between consecutive arms.
+    pub meet_points: Vec<MeetPointEntry>,
+}
+
+/// One sample of a trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sample {
+    /// Time from the plan's start.
+    pub t: f64,
+    /// Joint values.
+    pub q: Vec<f64>,
+}
+
+/// What a motion does, in the thesis's primitive tasks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKindJson {
+    /// Empty gripper, to the object or to a meet point.
+    Transit,
+    /// The last approach to a resting object along the grasp's approach axis.
+    Pick,
+    /// Holding the object.
+    Transfer,
+    /// The taker's last approach to a meet point.
+    Handover,
+    /// Holding the object, the last approach to its goal.
+    Place,
+    /// Backing off after a release, or clearing the way for another arm.
+    Retreat,
+}
+
+impl MotionKindJson {
+    /// The name in the plan file.
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionKindJson::Transit => "transit",
+            MotionKindJson::Pick => "pick",
+            MotionKindJson::Transfer => "transfer",
+            MotionKindJson::Handover => "handover",
+            MotionKindJson::Place => "place",
+            MotionKindJson::Retreat => "retreat",
+        }
+    }
+}
+
+/// One motion of one arm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionEntry {
+    /// The arm.
+    pub arm: String,
+    /// Index of the task it serves.
+    pub task: usize,
+    /// What it does.
+    pub kind: MotionKindJson,
+    /// The object it holds or works on (`null`: none).
+    pub object: Option<String>,
+    /// Start time.
+    pub start: f64,
+    /// Duration.
+    pub duration: f64,
+    /// Samples, first at `start`, last at `start + duration`.
+    pub trajectory: Vec<Sample>,
+}
+
+/// Attach or detach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GraspAction {
+    /// The arm takes hold.
+    Attach,
+    /// The arm lets go.
+    Detach,
+}
+
+/// A gripper closing or opening.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspEvent {
+    /// When.
+    pub t: f64,
+    /// The arm.
+    pub arm: String,
+    /// The object.
+    pub object: String,
+    /// The scenario's grasp id.
+    pub grasp: String,
+    /// Attach or detach.
+    pub action: GraspAction,
+}
+
+/// Planning time per stage (milliseconds).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stages {
+    /// Building the SSG and routes.
+    pub ssg_ms: f64,
+    /// Meet points.
+    pub meetpoint_ms: f64,
+    /// Motion planning.
+    pub motion_ms: f64,
+    /// Time parametrisation and scheduling.
+    pub schedule_ms: f64,
+    /// The validator's replay.
+    pub validate_ms: f64,
+}
+
+/// A whole plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanFile {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The seed every random choice was made with.
+    pub seed: u64,
+    /// The OMPL planner (or AStarGrid).
+    pub planner: String,
+    /// The robots.
+    pub robots: Vec<RobotEntry>,
+    /// The tasks, in scenario order.
+    pub tasks: Vec<TaskEntry>,
+    /// Every motion, sorted by start time.
+    pub motions: Vec<MotionEntry>,
+    /// Every attach and detach, sorted by time.
+    pub grasp_events: Vec<GraspEvent>,
+    /// When the last motion or wait ends.
+    pub makespan: f64,
+    /// Wall-clock planning time (s).
+    pub planning_time_s: f64,
+    /// Per-stage planning times.
+    pub stages: Stages,
+}
+
+impl PlanFile {
+    /// Reads a plan file; errors name the file and, for JSON errors, the line and column.
+    pub fn read(path: &Path) -> anyhow::Result<PlanFile> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| {
+            anyhow::anyhow!(
+                "{}:{}:{}: not a plan file: {e}",
+                path.display(),
+                e.line(),
+                e.column()
+            )
+        })
+    }
+
+    /// Writes the plan whole or not at all: to a temporary file beside `path`, then renamed.
+    pub fn write(&self, path: &Path) -> anyhow::Result<()> {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+        let tmp = match dir {
+            Some(d) => d.join(format!(
+                ".{}.tmp",
+                path.file_name().and_then(|n| n.to_str()).unwrap_or("plan")
+            )),
+            None => Path::new(&format!(
+                ".{}.tmp",
+                path.file_name().and_then(|n| n.to_str()).unwrap_or("plan")
+            ))
+            .to_path_buf(),
+        };
+        let result = (|| -> anyhow::Result<()> {
+            let mut f = std::fs::File::create(&tmp)
+                .with_context(|| format!("{}: cannot create", tmp.display()))?;
+            serde_json::to_writer_pretty(&mut f, self)?;
+            writeln!(f)?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("{}: cannot write", path.display()))?;
+            Ok(())
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result
+    }
+}
