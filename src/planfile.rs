@@ -7,8 +7,9 @@
 //! in chain order from the robot's `base_link` to its `tip_link`. Between two samples of a
 //! trajectory an arm's joints move linearly; before its first motion an arm rests at its
 //! scenario start, between motions where it stopped. An attached object's pose is the tool
-//! pose times the inverse of its grasp (the scenario's grasp, a tool pose in the object's
-//! frame). During an arm's `pick` and `handover` motions and the `retreat` right after it
+//! pose times the inverse of its grasp (a tool pose in the object's frame, given in every grasp event as `tool_in_object`); the tool pose is the tip link's
+//! pose times the robot's `tool` offset. At a handover the taker attaches and the giver
+//! detaches at the same instant, in that order. During an arm's `pick` and `handover` motions and the `retreat` right after it
 //! releases an object, that object may touch the arm's hand (the tool link's touch links,
 //! [`motion::scene::World::touch_links`]), as a gripper closing on it does.
 use std::io::Write;
@@ -188,8 +189,13 @@ pub struct GraspEvent {
     pub arm: String,
     /// The object.
     pub object: String,
-    /// The scenario's grasp id.
+    /// The grasp's id: a grasp of the object in the scenario, or `"<id>/facing"` for the
+    /// taker's side of the default relation of an object with one grasp.
     pub grasp: String,
+    /// The grasp itself: the tool pose in the object's frame (equal to the scenario's grasp of
+    /// that id when it has one). An attached object's pose is the tool pose times its
+    /// inverse.
+    pub tool_in_object: PoseJson,
     /// Attach or detach.
     pub action: GraspAction,
 }
