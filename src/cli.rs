@@ -27,6 +27,9 @@ pub enum Command {
     /// Plan one arm in a scenario's scene to joint values or a tool pose; prints the timed
     /// trajectory.
     Motion(cmd::motion::MotionArgs),
+    /// Relay every task's object through a chain of arms: SSG route, meet points, motions,
+    /// schedule; writes the plan file.
+    Plan(cmd::plan::PlanArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
 }
@@ -53,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Pddl(args) => cmd::pddl::run(args),
         Command::Bench(args) => cmd::bench::run(args),
         Command::Motion(args) => cmd::motion::run(args),
+        Command::Plan(args) => cmd::plan::run(args),
     };
     match result {
         Ok(code) => code,

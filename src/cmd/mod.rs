@@ -3,4 +3,5 @@ pub mod bench;
 pub mod joints;
 pub mod motion;
 pub mod pddl;
+pub mod plan;
 pub mod planners;

@@ -1,0 +1,793 @@
+//! One task through a chain of arms: the grasps each arm holds with, the meet points between
+//! consecutive arms (meetpoint, the motion scene as the clearance check), and the thesis's
+//! primitive tasks of every arm, planned one after another in a state that moves on
+//! (transit, pick, transfer, handover, place, retreat).
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use meetpoint::{Arm, CollisionCheck, HandoverProblem, HandoverState, MeetpointOptions, Relation};
+use motion::multi::{MotionKind, Move, PrioritisedOptions, plan_prioritised};
+use motion::scene::{Body, Scene, State, World};
+use motion::timing::{Acceleration, TimingLimits, Trajectory};
+use motion::{Path, PlannerConfig};
+use nalgebra::{Isometry3, Translation3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::PlanError;
+use super::schedule::{Step, StepKind};
+use crate::graph::ArmInfo;
+use crate::planfile::{GraspAction, MotionKindJson};
+use crate::scenario::{PlanSettings, Scenario};
+
+/// A meet point as the plan records it.
+#[derive(Debug, Clone)]
+pub(crate) struct ChosenMeetPoint {
+    pub from: usize,
+    pub to: usize,
+    pub object: Isometry3<f64>,
+    pub q_from: Vec<f64>,
+    pub q_to: Vec<f64>,
+    pub grasp_from: String,
+    pub grasp_to: String,
+}
+
+/// A grasp an arm holds with: its id and the tool pose in the object's frame.
+#[derive(Debug, Clone)]
+pub(crate) struct Grasp {
+    pub id: String,
+    pub pose: Isometry3<f64>,
+}
+
+/// Everything the legs of one task need.
+pub(crate) struct Context<'a> {
+    pub world: &'a Arc<World>,
+    pub arms: &'a [ArmInfo],
+    pub settings: &'a PlanSettings,
+    pub config: &'a PlannerConfig,
+    pub limits: &'a [TimingLimits],
+    pub seed: u64,
+    /// Worlds in which a robot's hand may touch an object: (robot, object) → world.
+    pub touch_worlds: HashMap<(usize, usize), Arc<World>>,
+    /// Motion-planning time (s) and meet-point time (s) spent.
+    pub motion_s: f64,
+    pub meetpoint_s: f64,
+    pub calls: u64,
+}
+
+/// The outcome of planning one task through one chain.
+pub(crate) struct TaskLegs {
+    pub steps: Vec<Step>,
+    pub meet_points: Vec<ChosenMeetPoint>,
+    pub end: State,
+}
+
+fn id(world: &World, r: usize) -> String {
+    world.robot_ids().nth(r).unwrap_or_default().to_owned()
+}
+
+impl Context<'_> {
+    fn robot(&self, r: usize) -> String {
+        id(self.world, r)
+    }
+
+    fn tip(&self, r: usize) -> Result<String, PlanError> {
+        Ok(self.world.chain(&self.robot(r))?.tip().to_owned())
+    }
+
+    /// The world where robot `r`'s hand may touch object `o`.
+    fn touch_world(&mut self, r: usize, o: usize) -> Result<Arc<World>, PlanError> {
+        if let Some(w) = self.touch_worlds.get(&(r, o)) {
+            return Ok(w.clone());
+        }
+        let robot = self.robot(r);
+        let tip = self.tip(r)?;
+        let object = self
+            .world
+            .object_ids()
+            .nth(o)
+            .unwrap_or_default()
+            .to_owned();
+        let mut w = (**self.world).clone();
+        for link in self.world.touch_links(&robot, &tip)? {
+            w.allow_collision(&Body::Object(object.clone()), &Body::link(&robot, link))?;
+        }
+        let w = Arc::new(w);
+        self.touch_worlds.insert((r, o), w.clone());
+        Ok(w)
+    }
+
+    fn timed(&self, r: usize, path: &Path) -> Result<Trajectory, PlanError> {
+        Trajectory::from_path(path, &self.limits[r], 1.0)
+            .map_err(|e| PlanError::Internal(format!("robot '{}': {e}", self.robot(r))))
+    }
+
+    /// Chain-tip target in the world for a tool pose.
+    fn tip_target(&self, r: usize, tool_pose: &Isometry3<f64>) -> Isometry3<f64> {
+        tool_pose * self.arms[r].tool.inverse()
+    }
+
+    /// A joint vector reaching `tool_pose` (world) that `valid` accepts: IK from `seeds`, then
+    /// from seeded random joint vectors.
+    fn ik(
+        &mut self,
+        r: usize,
+        tool_pose: &Isometry3<f64>,
+        seeds: &[Vec<f64>],
+        valid: &dyn Fn(&[f64]) -> bool,
+    ) -> Result<Option<Vec<f64>>, PlanError> {
+        use kinematics::Kinematics;
+        let robot = self.robot(r);
+        let chain = self.world.chain(&robot)?;
+        let bounds = self.world.joint_bounds(&robot)?;
+        let local = self.arms[r].base.inverse() * self.tip_target(r, tool_pose);
+        self.calls += 1;
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ (self.calls << 20));
+        let mut tries: Vec<Vec<f64>> = seeds.to_vec();
+        for _ in 0..12 {
+            tries.push(bounds.sample(&mut rng));
+        }
+        for (i, s) in tries.iter().enumerate() {
+            let attempts = if i < seeds.len() { 20 } else { 5 };
+            let Ok(mut q) = chain.inverse_restarts(&local, s, attempts, self.seed + i as u64)
+            else {
+                continue;
+            };
+            // Continuous joints: into the planner's bounds.
+            for (v, (lo, hi)) in q.iter_mut().zip(bounds.lower().iter().zip(bounds.upper())) {
+                while *v > *hi && *v - 2.0 * std::f64::consts::PI >= *lo {
+                    *v -= 2.0 * std::f64::consts::PI;
+                }
+                while *v < *lo && *v + 2.0 * std::f64::consts::PI <= *hi {
+                    *v += 2.0 * std::f64::consts::PI;
+                }
+            }
+            if q.iter()
+                .zip(bounds.lower().iter().zip(bounds.upper()))
+                .all(|(v, (lo, hi))| v >= lo && v <= hi)
+                && valid(&q)
+            {
+                return Ok(Some(q));
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// The tool pose backed off `d` along its own −z (the approach axis).
+fn backed_off(tool: &Isometry3<f64>, d: f64) -> Isometry3<f64> {
+    tool * Translation3::new(0.0, 0.0, -d)
+}
+
+/// A leg's failure: which arm, which primitive task, why.
+#[derive(Debug, Clone)]
+pub(crate) struct LegFailure {
+    pub arm: String,
+    pub leg: String,
+    pub why: String,
+}
+
+impl std::fmt::Display for LegFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}: {}", self.arm, self.leg, self.why)
+    }
+}
+
+type LegResult<T> = Result<Result<T, LegFailure>, PlanError>;
+
+/// The sequence being built for one task: steps and the state they leave.
+struct Builder<'c, 'a> {
+    cx: &'c mut Context<'a>,
+    task: usize,
+    object: usize,
+    object_id: String,
+    state: State,
+    steps: Vec<Step>,
+    /// Step index offset in the whole plan (deps are global indices).
+    offset: usize,
+}
+
+impl Builder<'_, '_> {
+    fn scene(&self) -> Result<Scene, PlanError> {
+        Ok(Scene::new(self.cx.world.clone(), self.state.clone())?)
+    }
+
+    fn touch_scene(&mut self, r: usize) -> Result<Scene, PlanError> {
+        let w = self.cx.touch_world(r, self.object)?;
+        Ok(Scene::new(w, self.state.clone())?)
+    }
+
+    fn q(&self, r: usize) -> Result<Vec<f64>, PlanError> {
+        Ok(self
+            .state
+            .configuration(self.cx.world, &self.cx.robot(r))?
+            .to_vec())
+    }
+
+    fn push(&mut self, arm: usize, deps: Vec<usize>, what: StepKind) -> usize {
+        self.steps.push(Step {
+            arm,
+            task: self.task,
+            deps,
+            what,
+        });
+        self.offset + self.steps.len() - 1
+    }
+
+    /// A planned motion of arm `r` to `goal` (prioritised: other arms in the way retreat).
+    fn planned(
+        &mut self,
+        r: usize,
+        goal: &[f64],
+        kind: MotionKindJson,
+        holding: bool,
+        retreats: bool,
+        leg: &str,
+    ) -> LegResult<usize> {
+        let robot = self.cx.robot(r);
+        let scene = self.scene()?;
+        let options = PrioritisedOptions {
+            retreats,
+            seed: self.cx.seed.wrapping_add(self.cx.calls),
+            ..PrioritisedOptions::default()
+        };
+        let mut config = self.cx.config.clone();
+        config.seed = self.cx.config.seed.wrapping_add(self.cx.calls);
+        self.cx.calls += 1;
+        let began = std::time::Instant::now();
+        let out = plan_prioritised(
+            &scene,
+            &[Move::joints(&robot, goal.to_vec())],
+            &options,
+            &config,
+        )?;
+        self.cx.motion_s += began.elapsed().as_secs_f64();
+        if let Some(f) = &out.failure {
+            return Ok(Err(LegFailure {
+                arm: robot,
+                leg: leg.into(),
+                why: format!("{f:?}"),
+            }));
+        }
+        let mut last = usize::MAX;
+        for m in &out.motions {
+            let mr = self
+                .cx
+                .world
+                .robot_ids()
+                .position(|x| x == m.robot)
+                .expect("a scene robot");
+            let trajectory = self.cx.timed(mr, &m.path)?;
+            let (k, object) = match m.kind {
+                MotionKind::Retreat => (MotionKindJson::Retreat, None),
+                MotionKind::Motion => (kind, holding.then(|| self.object_id.clone())),
+            };
+            last = self.push(
+                mr,
+                Vec::new(),
+                StepKind::Motion {
+                    kind: k,
+                    object,
+                    touch: None,
+                    trajectory,
+                },
+            );
+        }
+        self.state = out.end;
+        Ok(Ok(last))
+    }
+
+    /// A straight joint-space motion of arm `r` from where it stands to `goal`, checked in
+    /// the scene where its hand may touch the task's object.
+    fn straight(
+        &mut self,
+        r: usize,
+        goal: &[f64],
+        kind: MotionKindJson,
+        holding: bool,
+        deps: Vec<usize>,
+        leg: &str,
+    ) -> LegResult<usize> {
+        let robot = self.cx.robot(r);
+        let start = self.q(r)?;
+        let scene = self.touch_scene(r)?;
+        let res = self.cx.world.edge_resolution();
+        if scene.check_motion(&robot, &start, goal, res)? != motion::MotionCheck::Valid {
+            return Ok(Err(LegFailure {
+                arm: robot,
+                leg: leg.into(),
+                why: "the straight approach collides".into(),
+            }));
+        }
+        let mut flat = start.clone();
+        flat.extend_from_slice(goal);
+        let path = Path::from_flat(start.len(), flat).expect("two states");
+        let trajectory = self.cx.timed(r, &path)?;
+        let i = self.push(
+            r,
+            deps,
+            StepKind::Motion {
+                kind,
+                object: Some(self.object_id.clone()),
+                touch: Some(self.object),
+                trajectory,
+            },
+        );
+        let _ = holding;
+        self.state.set_configuration(self.cx.world, &robot, goal)?;
+        Ok(Ok(i))
+    }
+
+    fn event(
+        &mut self,
+        r: usize,
+        action: GraspAction,
+        grasp: &Grasp,
+        wait: f64,
+        deps: Vec<usize>,
+    ) -> Result<usize, PlanError> {
+        let robot = self.cx.robot(r);
+        let tip = self.cx.tip(r)?;
+        let object_in_link = self.cx.arms[r].tool * grasp.pose.inverse();
+        match action {
+            GraspAction::Attach => {
+                self.state
+                    .attach(self.cx.world, &self.object_id, &robot, &tip, object_in_link)?;
+            }
+            GraspAction::Detach => self.state.detach(self.cx.world, &self.object_id)?,
+        }
+        Ok(self.push(
+            r,
+            deps,
+            StepKind::Event {
+                object: self.object,
+                action,
+                grasp: grasp.id.clone(),
+                tool_in_object: grasp.pose,
+                object_in_link,
+                wait,
+            },
+        ))
+    }
+}
+
+/// The grasps of each arm of the chain, from the object's grasps: arm k holds with
+/// `grasps[(first + k) % n]`, so consecutive arms differ when there are two or more; with
+/// one grasp the takers alternate with the facing relation's grasp.
+fn assignment(
+    grasps: &[(String, Isometry3<f64>)],
+    first: usize,
+    chain_len: usize,
+    gap: f64,
+) -> Result<Vec<Grasp>, PlanError> {
+    let n = grasps.len();
+    let mut out = Vec::with_capacity(chain_len);
+    for k in 0..chain_len {
+        if n >= 2 {
+            let (id, pose) = &grasps[(first + k) % n];
+            out.push(Grasp {
+                id: id.clone(),
+                pose: *pose,
+            });
+        } else {
+            let (id, pose) = &grasps[0];
+            if k % 2 == 0 {
+                out.push(Grasp {
+                    id: id.clone(),
+                    pose: *pose,
+                });
+            } else {
+                let rel =
+                    Relation::facing(*pose, gap).map_err(|e| PlanError::Internal(e.to_string()))?;
+                out.push(Grasp {
+                    id: format!("{id}/facing"),
+                    pose: rel.taker_grasp,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Plans task `task` (object `object`, goal `goal`) through `chain` from `state`: every
+/// grasp assignment in turn, and at each handover the meet points in order, until one set of
+/// legs is complete. Steps are numbered from `offset`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan_task(
+    cx: &mut Context<'_>,
+    task: usize,
+    object: usize,
+    goal: &Isometry3<f64>,
+    chain: &[usize],
+    state: &State,
+    offset: usize,
+    failures: &mut Vec<LegFailure>,
+) -> Result<Option<TaskLegs>, PlanError> {
+    let object_id = cx
+        .world
+        .object_ids()
+        .nth(object)
+        .unwrap_or_default()
+        .to_owned();
+    let grasps = cx.world.grasps(&object_id)?.to_vec();
+    if grasps.is_empty() {
+        return Err(PlanError::Infeasible(format!(
+            "object '{object_id}' has no grasps: give it `grasps` (tool poses in its frame)"
+        )));
+    }
+    for first in 0..grasps.len() {
+        let assigned = assignment(&grasps, first, chain.len(), cx.settings.handover_gap)?;
+        let mut b = Builder {
+            cx,
+            task,
+            object,
+            object_id: object_id.clone(),
+            state: state.clone(),
+            steps: Vec::new(),
+            offset,
+        };
+        match legs(&mut b, goal, chain, &assigned)? {
+            Ok(meet_points) => {
+                return Ok(Some(TaskLegs {
+                    steps: b.steps,
+                    meet_points,
+                    end: b.state,
+                }));
+            }
+            Err(f) => failures.push(f),
+        }
+    }
+    Ok(None)
+}
+
+fn legs(
+    b: &mut Builder<'_, '_>,
+    goal: &Isometry3<f64>,
+    chain: &[usize],
+    grasps: &[Grasp],
+) -> LegResult<Vec<ChosenMeetPoint>> {
+    let approach = b.cx.settings.approach;
+    let first = chain[0];
+    let object_pose = b.state.object_pose(b.cx.world, &b.object_id)?;
+    // 1. First arm: pick.
+    let grasp_tool = object_pose * grasps[0].pose;
+    let here = b.q(first)?;
+    let touch = b.touch_scene(first)?;
+    let robot = b.cx.robot(first);
+    let q_pick =
+        b.cx.ik(first, &grasp_tool, std::slice::from_ref(&here), &|q| {
+            touch.is_valid(&robot, q).unwrap_or(false)
+        })?;
+    let Some(q_pick) = q_pick else {
+        return Ok(Err(LegFailure {
+            arm: robot,
+            leg: format!("pick (grasp '{}')", grasps[0].id),
+            why: "no collision-free IK solution at the grasp".into(),
+        }));
+    };
+    let scene = b.scene()?;
+    let q_pre = b.cx.ik(
+        first,
+        &backed_off(&grasp_tool, approach),
+        std::slice::from_ref(&q_pick),
+        &|q| scene.is_valid(&robot, q).unwrap_or(false),
+    )?;
+    let Some(q_pre) = q_pre else {
+        return Ok(Err(LegFailure {
+            arm: robot,
+            leg: "pick".into(),
+            why: "no collision-free IK solution at the pre-grasp".into(),
+        }));
+    };
+    if let Err(f) = b.planned(
+        first,
+        &q_pre,
+        MotionKindJson::Transit,
+        false,
+        true,
+        "transit to the object",
+    )? {
+        return Ok(Err(f));
+    }
+    let pick = match b.straight(first, &q_pick, MotionKindJson::Pick, false, vec![], "pick")? {
+        Ok(i) => i,
+        Err(f) => return Ok(Err(f)),
+    };
+    let wait = b.cx.settings.pick_wait;
+    let mut last_event = b.event(first, GraspAction::Attach, &grasps[0], wait, vec![pick])?;
+    let _ = last_event;
+
+    // 2. Handovers.
+    let mut meet_points = Vec::new();
+    for k in 0..chain.len() - 1 {
+        let (giver, taker) = (chain[k], chain[k + 1]);
+        let mps = meet_points_of(b, giver, taker, &grasps[k], &grasps[k + 1])?;
+        if mps.is_empty() {
+            return Ok(Err(LegFailure {
+                arm: format!("{}→{}", b.cx.robot(giver), b.cx.robot(taker)),
+                leg: "meet point".into(),
+                why: "no meet point (see the meet-point explanation)".into(),
+            }));
+        }
+        let mut done = None;
+        let mut why = Vec::new();
+        for mp in mps {
+            let saved = (b.state.clone(), b.steps.len());
+            match handover(b, giver, taker, &grasps[k], &grasps[k + 1], &mp)? {
+                Ok(ev) => {
+                    done = Some((mp, ev));
+                    break;
+                }
+                Err(f) => {
+                    why.push(f.to_string());
+                    b.state = saved.0;
+                    b.steps.truncate(saved.1);
+                }
+            }
+        }
+        let Some((mp, ev)) = done else {
+            return Ok(Err(LegFailure {
+                arm: format!("{}→{}", b.cx.robot(giver), b.cx.robot(taker)),
+                leg: "handover".into(),
+                why: format!("every meet point failed: {}", why.join("; ")),
+            }));
+        };
+        last_event = ev;
+        meet_points.push(ChosenMeetPoint {
+            from: giver,
+            to: taker,
+            object: mp.object,
+            q_from: mp.q_giver.clone(),
+            q_to: mp.q_taker.clone(),
+            grasp_from: grasps[k].id.clone(),
+            grasp_to: grasps[k + 1].id.clone(),
+        });
+    }
+    let _ = last_event;
+
+    // 3. Last arm: place.
+    let last = *chain.last().expect("a chain has an arm");
+    let g = &grasps[chain.len() - 1];
+    let robot = b.cx.robot(last);
+    let place_tool = goal * g.pose;
+    let here = b.q(last)?;
+    // The object is held: its pose follows the arm, so validity is checked with it attached.
+    let scene = b.scene()?;
+    let q_place =
+        b.cx.ik(last, &place_tool, std::slice::from_ref(&here), &|q| {
+            scene.is_valid(&robot, q).unwrap_or(false)
+        })?;
+    let Some(q_place) = q_place else {
+        return Ok(Err(LegFailure {
+            arm: robot,
+            leg: "place".into(),
+            why: "no collision-free IK solution placing the object at its goal".into(),
+        }));
+    };
+    let q_preplace = b.cx.ik(
+        last,
+        &backed_off(&place_tool, approach),
+        std::slice::from_ref(&q_place),
+        &|q| scene.is_valid(&robot, q).unwrap_or(false),
+    )?;
+    let Some(q_preplace) = q_preplace else {
+        return Ok(Err(LegFailure {
+            arm: robot,
+            leg: "place".into(),
+            why: "no collision-free IK solution above the goal".into(),
+        }));
+    };
+    if let Err(f) = b.planned(
+        last,
+        &q_preplace,
+        MotionKindJson::Transfer,
+        true,
+        true,
+        "transfer to the goal",
+    )? {
+        return Ok(Err(f));
+    }
+    let place = match b.straight(last, &q_place, MotionKindJson::Place, true, vec![], "place")? {
+        Ok(i) => i,
+        Err(f) => return Ok(Err(f)),
+    };
+    let wait = b.cx.settings.release_wait;
+    b.event(last, GraspAction::Detach, g, wait, vec![place])?;
+    if let Err(f) = b.straight(
+        last,
+        &q_preplace,
+        MotionKindJson::Retreat,
+        false,
+        vec![],
+        "retreat from the goal",
+    )? {
+        return Ok(Err(f));
+    }
+    Ok(Ok(meet_points))
+}
+
+/// The meet points of a handover, best first (up to three, for alternatives).
+fn meet_points_of(
+    b: &mut Builder<'_, '_>,
+    giver: usize,
+    taker: usize,
+    g_giver: &Grasp,
+    g_taker: &Grasp,
+) -> Result<Vec<meetpoint::MeetPoint>, PlanError> {
+    let began = std::time::Instant::now();
+    let world = b.cx.touch_world(taker, b.object)?;
+    let (gid, tid) = (b.cx.robot(giver), b.cx.robot(taker));
+    let (gtip, ttip) = (b.cx.tip(giver)?, b.cx.tip(taker)?);
+    let object_id = b.object_id.clone();
+    let giver_in_link = b.cx.arms[giver].tool * g_giver.pose.inverse();
+    let base_state = b.state.clone();
+    let check = CollisionCheck(|s: &HandoverState<'_>| {
+        let mut st = base_state.clone();
+        let ok = st.set_configuration(&world, &gid, s.q_giver).is_ok()
+            && st.set_configuration(&world, &tid, s.q_taker).is_ok()
+            && st
+                .attach(&world, &object_id, &gid, &gtip, giver_in_link)
+                .is_ok();
+        if !ok {
+            return false;
+        }
+        let Ok(scene) = Scene::new(world.clone(), st) else {
+            return false;
+        };
+        scene
+            .is_valid_together(&[&gid, &tid], &[s.q_giver, s.q_taker])
+            .unwrap_or(false)
+    });
+    let _ = ttip;
+    let gchain = b.cx.world.chain(&gid)?;
+    let tchain = b.cx.world.chain(&tid)?;
+    let (ga, ta) = (&b.cx.arms[giver], &b.cx.arms[taker]);
+    let to_err = |e: meetpoint::MeetpointError| PlanError::Internal(e.to_string());
+    let garm = Arm::with_reach(gchain, ga.base, ga.tool, ga.reach).map_err(to_err)?;
+    let tarm = Arm::with_reach(tchain, ta.base, ta.tool, ta.reach).map_err(to_err)?;
+    let relation = Relation::from_grasps(g_giver.pose, g_taker.pose).map_err(to_err)?;
+    let problem = HandoverProblem::new(garm, tarm, relation).with_clearance(&check);
+    let options = MeetpointOptions {
+        seed: b.cx.seed,
+        ..MeetpointOptions::default()
+    };
+    let out = meetpoint::k_best(&problem, 3, &options).map_err(to_err)?;
+    b.cx.meetpoint_s += began.elapsed().as_secs_f64();
+    if out.is_none() {
+        tracing::info!(giver = %gid, taker = %tid, "no meet point: {}", out.explanation);
+    }
+    Ok(out.meet_points)
+}
+
+/// One handover: the giver carries the object to the meet point, the taker comes to its
+/// pre-grasp there and approaches, takes hold, the giver lets go and backs off. Returns the
+/// taker's attach step.
+fn handover(
+    b: &mut Builder<'_, '_>,
+    giver: usize,
+    taker: usize,
+    g_giver: &Grasp,
+    g_taker: &Grasp,
+    mp: &meetpoint::MeetPoint,
+) -> LegResult<usize> {
+    let approach = b.cx.settings.approach;
+    let (gid, tid) = (b.cx.robot(giver), b.cx.robot(taker));
+    // Giver: carry to the meet point.
+    let arrive = match b.planned(
+        giver,
+        &mp.q_giver,
+        MotionKindJson::Transfer,
+        true,
+        true,
+        "transfer to the meet point",
+    )? {
+        Ok(i) => i,
+        Err(f) => return Ok(Err(f)),
+    };
+    // Taker: to its pre-grasp at the meet point (the giver stays: no retreats).
+    let taker_tool = mp.object * g_taker.pose;
+    let scene = b.scene()?;
+    let q_pre = b.cx.ik(
+        taker,
+        &backed_off(&taker_tool, approach),
+        std::slice::from_ref(&mp.q_taker),
+        &|q| scene.is_valid(&tid, q).unwrap_or(false),
+    )?;
+    let Some(q_pre) = q_pre else {
+        return Ok(Err(LegFailure {
+            arm: tid,
+            leg: "handover".into(),
+            why: "no collision-free IK solution before the meet point".into(),
+        }));
+    };
+    if let Err(f) = b.planned(
+        taker,
+        &q_pre,
+        MotionKindJson::Transit,
+        false,
+        false,
+        "transit to the meet point",
+    )? {
+        return Ok(Err(f));
+    }
+    let approach_step = match b.straight(
+        taker,
+        &mp.q_taker,
+        MotionKindJson::Handover,
+        false,
+        vec![arrive],
+        "handover approach",
+    )? {
+        Ok(i) => i,
+        Err(f) => return Ok(Err(f)),
+    };
+    let wait = b.cx.settings.handover_wait;
+    let attach = b.event(
+        taker,
+        GraspAction::Attach,
+        g_taker,
+        wait,
+        vec![approach_step, arrive],
+    )?;
+    b.event(giver, GraspAction::Detach, g_giver, 0.0, vec![attach])?;
+    // Giver: back off along its approach axis (an idle arm still in someone's way later
+    // gets a retreat from the prioritised planner).
+    let giver_tool = mp.object * g_giver.pose;
+    let scene = b.touch_scene(giver)?;
+    let q_back = b.cx.ik(
+        giver,
+        &backed_off(&giver_tool, approach),
+        std::slice::from_ref(&mp.q_giver),
+        &|q| scene.is_valid(&gid, q).unwrap_or(false),
+    )?;
+    let Some(q_back) = q_back else {
+        return Ok(Err(LegFailure {
+            arm: gid,
+            leg: "retreat".into(),
+            why: "no collision-free IK solution backing off the meet point".into(),
+        }));
+    };
+    if let Err(f) = b.straight(
+        giver,
+        &q_back,
+        MotionKindJson::Retreat,
+        false,
+        vec![],
+        "retreat from the meet point",
+    )? {
+        return Ok(Err(f));
+    }
+    Ok(Ok(attach))
+}
+
+/// Timing limits per robot (scenario order).
+pub(crate) fn timing_limits(
+    scenario: &Scenario,
+    world: &World,
+) -> Result<Vec<TimingLimits>, PlanError> {
+    scenario
+        .robots
+        .iter()
+        .map(|r| {
+            TimingLimits::from_chain(
+                world.chain(&r.id)?,
+                Acceleration::Uniform(scenario.plan.acceleration),
+                scenario.plan.default_velocity,
+            )
+            .map_err(|e| {
+                PlanError::Scenario(crate::scenario::ScenarioError {
+                    file: scenario.path.clone(),
+                    place: format!(
+                        "robots[{}]",
+                        scenario
+                            .robots
+                            .iter()
+                            .position(|x| x.id == r.id)
+                            .unwrap_or(0)
+                    ),
+                    message: format!("{e} (set [plan] default_velocity)"),
+                })
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,379 @@
+//! `relay plan`: the thesis's pipeline, reading one way — scenario → Shared Space Graph →
+//! route → meet points → primitive tasks → motions → schedule → plan file.
+//!
+//! For each task, in scenario order, from the state the previous tasks leave:
+//! 1. the SSG ([`crate::graph`]) gives up to three routes from the object's position to its
+//!    goal (fewest handovers, or least obstacle cost: the `[plan]` table's `route`);
+//! 2. every arm of a chain holds the object with one of its grasps, consecutive arms with
+//!    different ones (an object with one grasp: the facing relation);
+//! 3. meet points between consecutive arms come from [`meetpoint::k_best`] (three, best
+//!    first), with the motion scene as the clearance check;
+//! 4. the primitive tasks are planned one after another, the other arms obstacles where
+//!    they stand (OMPL through [`motion::multi::plan_prioritised`]; an idle arm in the way
+//!    gets a retreat): the first arm's transit to the pre-grasp, its pick (a straight
+//!    approach along the grasp's axis), the gripper closing; at each handover the giver's
+//!    transfer to the meet point, the taker's transit to its pre-grasp there and straight
+//!    approach, the taker closing and the giver opening, the giver backing off; the last
+//!    arm's transfer above the goal, its straight place, release and back-off.
+//!    When a leg fails: the next meet point, then the next grasp assignment, then the next
+//!    route, then an explanation naming the arms, the leg and why.
+//! 5. [`schedule`] places the steps on one clock, each as early as its predecessors and the
+//!    arms already moving allow (checked with every arm moving at once).
+//!
+//! Mobile bases: every task is planned at step 0 (the dynamic SSG's later steps are not
+//! used by the pipeline yet).
+mod chain;
+mod schedule;
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use motion::PlannerConfig;
+use motion::scene::SceneError;
+use nalgebra::Point3;
+use ssg::Cost;
+
+use crate::graph::{Reaches, ScenarioGraph};
+use crate::planfile::{
+    GraspEvent, MeetPointEntry, MotionEntry, PlanFile, PoseJson, RobotEntry, Sample, Stages,
+    TaskEntry,
+};
+use crate::scenario::{RouteRule, Scenario, ScenarioError};
+use schedule::{StepKind, Timeline};
+
+/// Why `relay plan` produced no plan.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// Bad scenario (exit 2).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A scene query rejected its input (exit 2).
+    #[error("scene: {0}")]
+    Scene(#[from] SceneError),
+    /// A planner configuration error (exit 2).
+    #[error("planner: {0}")]
+    Motion(#[from] motion::MotionError),
+    /// No plan exists for a task, with the explanation (exit 1).
+    #[error("{0}")]
+    Infeasible(String),
+    /// Something that should not happen (exit 2).
+    #[error("internal: {0}")]
+    Internal(String),
+}
+
+/// Options of [`plan`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// The planner (default: the scenario's table).
+    pub planner: PlannerConfig,
+    /// The seed of every random choice.
+    pub seed: u64,
+    /// Sampling period of the plan file's trajectories (s; every waypoint is kept too).
+    pub sample_dt: f64,
+    /// Place every step after the one before (no overlap).
+    pub sequential: bool,
+}
+
+impl PlanOptions {
+    /// The scenario's planner, its seed, 50 ms samples, overlapping schedule.
+    pub fn from_scenario(scenario: &Scenario) -> PlanOptions {
+        PlanOptions {
+            planner: scenario.planner.clone(),
+            seed: scenario.planner.seed,
+            sample_dt: 0.05,
+            sequential: false,
+        }
+    }
+}
+
+/// Per-task summary for the one-screen output.
+#[derive(Debug, Clone)]
+pub struct TaskSummary {
+    /// Routes tried before the one planned (0: the first).
+    pub routes_tried: usize,
+    /// Leg failures met on the way, in order.
+    pub failures: Vec<String>,
+}
+
+/// A plan and what it took.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The plan file.
+    pub plan: PlanFile,
+    /// Per task.
+    pub tasks: Vec<TaskSummary>,
+    /// Collision checks of the scheduler.
+    pub schedule_checks: usize,
+}
+
+/// Plans every task of `scenario`.
+pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanError> {
+    let began = Instant::now();
+    options.planner.validate()?;
+    let world = Arc::new(scenario.build_world()?);
+    let initial = scenario.initial_state(&world)?;
+    check_initial(scenario, &world, &initial)?;
+    let mut stages = Stages::default();
+    let t = Instant::now();
+    let reaches = Reaches::estimate(scenario, &world)?;
+    let graph = ScenarioGraph::build(scenario, &world, &reaches, 0)?;
+    stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
+    let limits = chain::timing_limits(scenario, &world)?;
+    let mut cx = chain::Context {
+        world: &world,
+        arms: &graph.arms,
+        settings: &scenario.plan,
+        config: &options.planner,
+        limits: &limits,
+        seed: options.seed,
+        touch_worlds: HashMap::new(),
+        motion_s: 0.0,
+        meetpoint_s: 0.0,
+        calls: 0,
+    };
+    let cost = match scenario.plan.route {
+        RouteRule::FewestHandovers => Cost::Hops,
+        RouteRule::ObstacleCount => Cost::ObstacleCount,
+        RouteRule::ObstacleVolume => Cost::ObstacleVolume,
+    };
+    let mut state = initial.clone();
+    let mut steps = Vec::new();
+    let mut task_entries = Vec::new();
+    let mut summaries = Vec::new();
+    for (ti, task) in scenario.tasks.iter().enumerate() {
+        let object = world
+            .object_ids()
+            .position(|o| o == task.object)
+            .ok_or_else(|| PlanError::Internal(format!("object '{}'", task.object)))?;
+        let start = state.object_pose(&world, &task.object)?;
+        let from = Point3::from(start.translation.vector);
+        let to = Point3::from(task.goal.translation.vector);
+        let t = Instant::now();
+        let routes = graph.graph.k_best(&from, &to, &cost, 3).map_err(|e| {
+            PlanError::Infeasible(format!(
+                "task {ti} ({}): {e}; robots reaching the start: [{}], the goal: [{}]; components: {}",
+                task.object,
+                graph.robots_reaching(&from).join(", "),
+                graph.robots_reaching(&to).join(", "),
+                graph
+                    .components()
+                    .iter()
+                    .map(|c| format!("[{}]", c.join(", ")))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ))
+        })?;
+        stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
+        let mut failures = Vec::new();
+        let mut planned = None;
+        for (k, route) in routes.iter().enumerate() {
+            let chain: Vec<usize> = route.arms.iter().map(|a| a.0 as usize).collect();
+            if let Some(legs) = chain::plan_task(
+                &mut cx,
+                ti,
+                object,
+                &task.goal,
+                &chain,
+                &state,
+                steps.len(),
+                &mut failures,
+            )? {
+                planned = Some((k, chain, legs));
+                break;
+            }
+        }
+        let Some((k, chain, legs)) = planned else {
+            return Err(PlanError::Infeasible(format!(
+                "task {ti} ({}): no route could be planned: {}",
+                task.object,
+                failures
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )));
+        };
+        state = legs.end;
+        steps.extend(legs.steps);
+        task_entries.push((ti, chain, legs.meet_points));
+        summaries.push(TaskSummary {
+            routes_tried: k,
+            failures: failures.iter().map(ToString::to_string).collect(),
+        });
+    }
+    stages.meetpoint_ms = cx.meetpoint_s * 1e3;
+    stages.motion_ms = cx.motion_s * 1e3;
+
+    // Schedule.
+    let t = Instant::now();
+    let task_starts: Vec<f64> = scenario.tasks.iter().map(|t| t.start_time).collect();
+    let dt = check_step(&world, &limits);
+    let mut timeline = Timeline::new(&world, &initial, &steps, dt)?;
+    timeline.place_all(options.sequential, &task_starts)?;
+    stages.schedule_ms = t.elapsed().as_secs_f64() * 1e3;
+
+    let robot_ids: Vec<String> = world.robot_ids().map(str::to_owned).collect();
+    let mut motions = Vec::new();
+    let mut events = Vec::new();
+    for (i, step) in steps.iter().enumerate() {
+        let p = timeline.placed()[i];
+        match &step.what {
+            StepKind::Motion {
+                kind,
+                object,
+                trajectory,
+                ..
+            } => {
+                let samples = trajectory
+                    .sample(options.sample_dt)
+                    .map_err(|e| PlanError::Internal(e.to_string()))?;
+                motions.push(MotionEntry {
+                    arm: robot_ids[step.arm].clone(),
+                    task: step.task,
+                    kind: *kind,
+                    object: object.clone(),
+                    start: p.start,
+                    duration: trajectory.duration(),
+                    trajectory: samples
+                        .into_iter()
+                        .map(|s| Sample {
+                            t: p.start + s.t,
+                            q: s.q,
+                        })
+                        .collect(),
+                });
+            }
+            StepKind::Event {
+                object,
+                action,
+                grasp,
+                tool_in_object,
+                ..
+            } => events.push((
+                p.end,
+                i,
+                GraspEvent {
+                    t: p.end,
+                    arm: robot_ids[step.arm].clone(),
+                    object: world
+                        .object_ids()
+                        .nth(*object)
+                        .unwrap_or_default()
+                        .to_owned(),
+                    grasp: grasp.clone(),
+                    tool_in_object: tool_in_object.into(),
+                    action: *action,
+                },
+            )),
+        }
+    }
+    motions.sort_by(|a, b| a.start.total_cmp(&b.start));
+    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let makespan = timeline.placed().iter().map(|p| p.end).fold(0.0, f64::max);
+    let tasks = task_entries
+        .into_iter()
+        .map(|(ti, chain, mps)| {
+            let (start, end) = steps
+                .iter()
+                .zip(timeline.placed())
+                .filter(|(s, _)| s.task == ti)
+                .fold((f64::INFINITY, 0.0f64), |(a, b), (_, p)| {
+                    (a.min(p.start), b.max(p.end))
+                });
+            TaskEntry {
+                object: scenario.tasks[ti].object.clone(),
+                arms: chain.iter().map(|&r| robot_ids[r].clone()).collect(),
+                start,
+                end,
+                goal: (&scenario.tasks[ti].goal).into(),
+                meet_points: mps
+                    .into_iter()
+                    .map(|m| MeetPointEntry {
+                        from: robot_ids[m.from].clone(),
+                        to: robot_ids[m.to].clone(),
+                        object_pose: PoseJson::from(&m.object),
+                        q_from: m.q_from,
+                        q_to: m.q_to,
+                        grasp_from: m.grasp_from,
+                        grasp_to: m.grasp_to,
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let robots = robot_ids
+        .iter()
+        .map(|r| {
+            Ok(RobotEntry {
+                id: r.clone(),
+                joints: world.chain(r)?.joint_names().to_vec(),
+            })
+        })
+        .collect::<Result<Vec<_>, SceneError>>()?;
+    let plan = PlanFile {
+        scenario: scenario.name.clone(),
+        seed: options.seed,
+        planner: options.planner.name.clone(),
+        robots,
+        tasks,
+        motions,
+        grasp_events: events.into_iter().map(|(_, _, e)| e).collect(),
+        makespan,
+        planning_time_s: began.elapsed().as_secs_f64(),
+        stages,
+    };
+    Ok(Planned {
+        plan,
+        tasks: summaries,
+        schedule_checks: timeline.checks,
+    })
+}
+
+/// Every robot's start must be collision-free (else the scenario is wrong: exit 2 naming the
+/// robot and what it touches).
+fn check_initial(
+    scenario: &Scenario,
+    world: &Arc<motion::scene::World>,
+    initial: &motion::scene::State,
+) -> Result<(), PlanError> {
+    let scene = motion::scene::Scene::new(world.clone(), initial.clone())?;
+    for (i, r) in scenario.robots.iter().enumerate() {
+        let q = scene.configuration(&r.id)?.to_vec();
+        if !scene.is_valid(&r.id, &q)? {
+            let pairs = scene.colliding_pairs(&r.id, &q)?;
+            let what = if pairs.is_empty() {
+                "is outside its joint limits".to_owned()
+            } else {
+                format!(
+                    "collides: {}",
+                    pairs
+                        .iter()
+                        .map(|(a, b)| format!("{a} with {b}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
+            return Err(PlanError::Scenario(ScenarioError {
+                file: scenario.path.clone(),
+                place: format!("robots[{i}].start"),
+                message: format!("robot '{}' at its start {what}", r.id),
+            }));
+        }
+    }
+    Ok(())
+}
+
+/// The scheduler's check step: no joint of any arm moves more than the world's edge
+/// resolution between two checked instants.
+fn check_step(world: &motion::scene::World, limits: &[motion::timing::TimingLimits]) -> f64 {
+    let vmax = limits
+        .iter()
+        .flat_map(|l| l.velocity().iter().copied())
+        .fold(0.0, f64::max);
+    if vmax > 0.0 {
+        (world.edge_resolution() / vmax).clamp(1e-3, 0.05)
+    } else {
+        0.05
+    }
+}
