@@ -224,3 +224,23 @@ fn a_start_in_collision_is_bad_input_naming_the_robot() {
     assert!(err.contains("with object o"), "{err}");
     assert_eq!(err.matches("bad_start.toml").count(), 1, "{err}");
 }
+
+#[test]
+fn bad_input_is_exit_2_with_one_line_naming_the_place() {
+    // No tasks.
+    let o = relay(&["plan", "scenarios/panda_cage.toml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("panda_cage.toml: tasks:"),
+        "{}",
+        stderr(&o)
+    );
+    // An unknown planner lists the valid ones.
+    let o = relay(&["plan", PAIR, "--planner", "NoSuchPlanner"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("RRTConnect"), "{}", stderr(&o));
+    // A NaN time limit.
+    let o = relay(&["plan", PAIR, "--time-limit", "nan"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+}

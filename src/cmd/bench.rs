@@ -38,6 +38,8 @@ pub struct BenchArgs {
 pub enum BenchWhat {
     /// Motion planning in a scenario's scene.
     Motion(MotionBenchArgs),
+    /// The whole `relay plan` pipeline on scenarios with tasks.
+    Plan(super::bench_plan::PlanBenchArgs),
 }
 
 /// Arguments of `relay bench motion`.
@@ -91,6 +93,7 @@ struct Query {
 pub fn run(args: &BenchArgs) -> CmdResult {
     match &args.what {
         BenchWhat::Motion(m) => motion(m),
+        BenchWhat::Plan(p) => super::bench_plan::run(p),
     }
 }
 

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 pub mod bench;
+pub mod bench_plan;
 pub mod joints;
 pub mod motion;
 pub mod pddl;

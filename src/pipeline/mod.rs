@@ -111,6 +111,14 @@ pub struct Planned {
 pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanError> {
     let began = Instant::now();
     options.planner.validate()?;
+    if scenario.tasks.is_empty() {
+        return Err(PlanError::Scenario(ScenarioError {
+            file: scenario.path.clone(),
+            place: "tasks".into(),
+            message: "the scenario has no tasks to plan (add [[tasks]] with object and goal)"
+                .into(),
+        }));
+    }
     let world = Arc::new(scenario.build_world()?);
     let initial = scenario.initial_state(&world)?;
     check_initial(scenario, &world, &initial)?;
