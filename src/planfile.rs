@@ -200,6 +200,29 @@ pub struct GraspEvent {
     pub action: GraspAction,
 }
 
+/// A robot's base pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotBase {
+    /// The robot.
+    pub id: String,
+    /// Its base pose (the chain's base link in the world).
+    pub pose: PoseJson,
+}
+
+/// Mobile bases moving to their poses at a step of the dynamic SSG, at an instant when
+/// every arm stands still: from `t` on, every robot's base is at its pose here.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseMove {
+    /// When.
+    pub t: f64,
+    /// The scenario's step (`robots[i].base_steps`).
+    pub step: usize,
+    /// Every robot's base pose from then on.
+    pub bases: Vec<RobotBase>,
+}
+
 /// Planning time per stage (milliseconds).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -234,6 +257,10 @@ pub struct PlanFile {
     pub motions: Vec<MotionEntry>,
     /// Every attach and detach, sorted by time.
     pub grasp_events: Vec<GraspEvent>,
+    /// Mobile bases moving between tasks, sorted by time (empty: every base stays where
+    /// the scenario puts it at step 0).
+    #[serde(default)]
+    pub base_moves: Vec<BaseMove>,
     /// When the last motion or wait ends.
     pub makespan: f64,
     /// Wall-clock planning time (s).

@@ -244,3 +244,51 @@ fn bad_input_is_exit_2_with_one_line_naming_the_place() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
 }
+
+#[test]
+fn a_mobile_base_moves_between_tasks_and_the_next_route_is_computed_there() {
+    let (_, plan) = plan_to("tests/data/plan_mobile.toml", "mobile.json", &[]);
+    let s = Scenario::load(repo("tests/data/plan_mobile.toml")).unwrap();
+    let moves = plan["base_moves"].as_array().unwrap();
+    assert_eq!(moves.len(), 1);
+    let t_move = moves[0]["t"].as_f64().unwrap();
+    assert_eq!(moves[0]["step"], 1);
+    // Everything of task 0 ends before the bases move, everything of task 1 starts after.
+    assert!((plan["tasks"][0]["end"].as_f64().unwrap() - t_move).abs() < 1e-9);
+    for m in plan["motions"].as_array().unwrap() {
+        let (start, end) = (
+            m["start"].as_f64().unwrap(),
+            m["start"].as_f64().unwrap() + m["duration"].as_f64().unwrap(),
+        );
+        match m["task"].as_u64().unwrap() {
+            0 => assert!(end <= t_move + 1e-9),
+            _ => assert!(start >= t_move - 1e-9),
+        }
+    }
+    // At step 1 the right arm's base stands 0.3 m further along y and it alone reaches both
+    // the object (where task 0 left it) and the new goal (brute force: reach 0.75 m).
+    let right = moves[0]["bases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["id"] == "right")
+        .unwrap();
+    let base = pose(&right["pose"]);
+    assert!((base.translation.vector - nalgebra::Vector3::new(0.78, 0.95, 0.0)).norm() < 1e-12);
+    assert_eq!(plan["tasks"][1]["arms"], serde_json::json!(["right"]));
+    // The object ends at task 1's goal: right's tool (its step-1 base) at the last release.
+    let last = plan["grasp_events"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
+    assert_eq!(last["arm"], "right");
+    let start = s.robot("right").unwrap().start.clone().unwrap();
+    let q = q_at(&plan, "right", last["t"].as_f64().unwrap(), &start);
+    let r = s.robot("right").unwrap();
+    let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
+    let at = base * chain.forward(&q).unwrap() * r.tool * pose(&last["tool_in_object"]).inverse();
+    let d = (at.translation.vector - s.tasks[1].goal.translation.vector).norm();
+    assert!(d < 5e-3, "the object ends {d} m from task 1's goal");
+}

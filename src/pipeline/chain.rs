@@ -42,7 +42,8 @@ pub(crate) struct Grasp {
 /// Everything the legs of one task need.
 pub(crate) struct Context<'a> {
     pub world: &'a Arc<World>,
-    pub arms: &'a [ArmInfo],
+    /// The arms at the current step (bases move with the dynamic SSG).
+    pub arms: Vec<ArmInfo>,
     pub settings: &'a PlanSettings,
     pub config: &'a PlannerConfig,
     pub limits: &'a [TimingLimits],
@@ -334,7 +335,14 @@ impl Builder<'_, '_> {
                 self.state
                     .attach(self.cx.world, &self.object_id, &robot, &tip, object_in_link)?;
             }
-            GraspAction::Detach => self.state.detach(self.cx.world, &self.object_id)?,
+            // At a handover the taker has already taken hold: the giver's release leaves
+            // the object with the taker.
+            GraspAction::Detach => {
+                let holder = self.state.holder(self.cx.world, &self.object_id)?;
+                if holder.is_some_and(|(h, _)| h == robot) {
+                    self.state.detach(self.cx.world, &self.object_id)?;
+                }
+            }
         }
         Ok(self.push(
             r,

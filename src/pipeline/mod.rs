@@ -20,8 +20,10 @@
 //! 5. [`schedule`] places the steps on one clock, each as early as its predecessors and the
 //!    arms already moving allow (checked with every arm moving at once).
 //!
-//! Mobile bases: every task is planned at step 0 (the dynamic SSG's later steps are not
-//! used by the pipeline yet).
+//! Mobile bases (`base_steps`): task `i` runs at step `i` of the dynamic SSG (the last
+//! step's poses hold after it). Between two tasks at different steps every arm stands
+//! still while the bases move (a barrier in the schedule, a `base_moves` entry in the plan
+//! file), then the graph, the routes and the meet points are computed at the new step.
 mod chain;
 mod schedule;
 
@@ -36,8 +38,8 @@ use ssg::Cost;
 
 use crate::graph::{Reaches, ScenarioGraph};
 use crate::planfile::{
-    GraspEvent, MeetPointEntry, MotionEntry, PlanFile, PoseJson, RobotEntry, Sample, Stages,
-    TaskEntry,
+    BaseMove, GraspEvent, MeetPointEntry, MotionEntry, PlanFile, PoseJson, RobotBase, RobotEntry,
+    Sample, Stages, TaskEntry,
 };
 use crate::scenario::{RouteRule, Scenario, ScenarioError};
 use schedule::{StepKind, Timeline};
@@ -121,16 +123,16 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     }
     let world = Arc::new(scenario.build_world()?);
     let initial = scenario.initial_state(&world)?;
-    check_initial(scenario, &world, &initial)?;
+    check_state(scenario, &world, &initial, "robots")?;
     let mut stages = Stages::default();
     let t = Instant::now();
     let reaches = Reaches::estimate(scenario, &world)?;
-    let graph = ScenarioGraph::build(scenario, &world, &reaches, 0)?;
+    let mut graph = ScenarioGraph::build(scenario, &world, &reaches, 0)?;
     stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
     let limits = chain::timing_limits(scenario, &world)?;
     let mut cx = chain::Context {
         world: &world,
-        arms: &graph.arms,
+        arms: graph.arms.clone(),
         settings: &scenario.plan,
         config: &options.planner,
         limits: &limits,
@@ -149,7 +151,31 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     let mut steps = Vec::new();
     let mut task_entries = Vec::new();
     let mut summaries = Vec::new();
+    let mut base_moves = Vec::new();
     for (ti, task) in scenario.tasks.iter().enumerate() {
+        // Mobile bases: task i runs at step i (the last step's poses hold after it); the
+        // dynamic SSG, routes and meet points are recomputed there.
+        let step = ti.min(world.steps() - 1);
+        if step != graph.step {
+            let t = Instant::now();
+            graph = ScenarioGraph::build(scenario, &world, &reaches, step)?;
+            cx.arms = graph.arms.clone();
+            stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
+            state.set_step(&world, step);
+            check_state(
+                scenario,
+                &world,
+                &state,
+                &format!("robots (at step {step})"),
+            )?;
+            base_moves.push(steps.len());
+            steps.push(schedule::Step {
+                arm: 0,
+                task: ti,
+                deps: Vec::new(),
+                what: StepKind::BaseMove { step },
+            });
+        }
         let object = world
             .object_ids()
             .position(|o| o == task.object)
@@ -160,8 +186,14 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         let t = Instant::now();
         let routes = graph.graph.k_best(&from, &to, &cost, 3).map_err(|e| {
             PlanError::Infeasible(format!(
-                "task {ti} ({}): {e}; robots reaching the start: [{}], the goal: [{}]; components: {}",
+                "task {ti} ({} from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] at step {step}): {e}; robots reaching the start: [{}], the goal: [{}]; components: {}",
                 task.object,
+                from.x,
+                from.y,
+                from.z,
+                to.x,
+                to.y,
+                to.z,
                 graph.robots_reaching(&from).join(", "),
                 graph.robots_reaching(&to).join(", "),
                 graph
@@ -224,6 +256,8 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     let robot_ids: Vec<String> = world.robot_ids().map(str::to_owned).collect();
     let mut motions = Vec::new();
     let mut events = Vec::new();
+    let mut moves = Vec::new();
+    let _ = &base_moves;
     for (i, step) in steps.iter().enumerate() {
         let p = timeline.placed()[i];
         match &step.what {
@@ -252,6 +286,19 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
                         .collect(),
                 });
             }
+            StepKind::BaseMove { step } => moves.push(BaseMove {
+                t: p.end,
+                step: *step,
+                bases: robot_ids
+                    .iter()
+                    .map(|r| {
+                        Ok(RobotBase {
+                            id: r.clone(),
+                            pose: PoseJson::from(&world.base_pose_at(r, *step)?),
+                        })
+                    })
+                    .collect::<Result<Vec<_>, SceneError>>()?,
+            }),
             StepKind::Event {
                 object,
                 action,
@@ -327,6 +374,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         tasks,
         motions,
         grasp_events: events.into_iter().map(|(_, _, e)| e).collect(),
+        base_moves: moves,
         makespan,
         planning_time_s: began.elapsed().as_secs_f64(),
         stages,
@@ -338,14 +386,15 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     })
 }
 
-/// Every robot's start must be collision-free (else the scenario is wrong: exit 2 naming the
-/// robot and what it touches).
-fn check_initial(
+/// Every robot must be collision-free where `state` puts it (the start, or after the bases
+/// moved; else the scenario is wrong: exit 2 naming the robot and what it touches).
+fn check_state(
     scenario: &Scenario,
     world: &Arc<motion::scene::World>,
-    initial: &motion::scene::State,
+    state: &motion::scene::State,
+    when: &str,
 ) -> Result<(), PlanError> {
-    let scene = motion::scene::Scene::new(world.clone(), initial.clone())?;
+    let scene = motion::scene::Scene::new(world.clone(), state.clone())?;
     for (i, r) in scenario.robots.iter().enumerate() {
         let q = scene.configuration(&r.id)?.to_vec();
         if !scene.is_valid(&r.id, &q)? {
@@ -362,10 +411,15 @@ fn check_initial(
                         .join(", ")
                 )
             };
+            let place = if when == "robots" {
+                format!("robots[{i}].start")
+            } else {
+                format!("robots[{i}].base_steps")
+            };
             return Err(PlanError::Scenario(ScenarioError {
                 file: scenario.path.clone(),
-                place: format!("robots[{i}].start"),
-                message: format!("robot '{}' at its start {what}", r.id),
+                place,
+                message: format!("robot '{}' at its start {what} ({when})", r.id),
             }));
         }
     }

@@ -38,6 +38,9 @@ pub(crate) enum StepKind {
         touch: Option<usize>,
         trajectory: Trajectory,
     },
+    /// Every mobile base moves to its pose at `step` once all earlier steps have ended (a
+    /// barrier: nothing after it starts before it).
+    BaseMove { step: usize },
     Event {
         object: usize,
         action: GraspAction,
@@ -116,9 +119,10 @@ impl<'a> Timeline<'a> {
         sequential: bool,
         task_starts: &[f64],
     ) -> Result<(), motion::scene::SceneError> {
+        let mut barrier = 0.0f64;
         for i in 0..self.steps.len() {
             let step = &self.steps[i];
-            let mut ready = task_starts[step.task];
+            let mut ready = task_starts[step.task].max(barrier);
             for &d in &step.deps {
                 ready = ready.max(self.placed[d].end);
             }
@@ -130,6 +134,13 @@ impl<'a> Timeline<'a> {
                 ready = ready.max(horizon);
             }
             let placed = match &step.what {
+                StepKind::BaseMove { .. } => {
+                    barrier = ready.max(horizon);
+                    Placed {
+                        start: barrier,
+                        end: barrier,
+                    }
+                }
                 StepKind::Event { wait, .. } => Placed {
                     start: ready,
                     end: ready + wait,
@@ -225,6 +236,7 @@ impl<'a> Timeline<'a> {
                 let d = match &self.steps[i].what {
                     StepKind::Motion { trajectory, .. } => trajectory.duration(),
                     StepKind::Event { wait, .. } => *wait,
+                    StepKind::BaseMove { .. } => 0.0,
                 };
                 Placed {
                     start: t0,
@@ -310,6 +322,11 @@ impl<'a> Timeline<'a> {
                     }
                 }
                 StepKind::Motion { .. } => {}
+                StepKind::BaseMove { step } => {
+                    if self.interval(j, extra).end <= t {
+                        state.set_step(self.world, *step);
+                    }
+                }
                 StepKind::Event { .. } => {
                     let end = self.interval(j, extra).end;
                     if end <= t {
@@ -340,6 +357,13 @@ impl<'a> Timeline<'a> {
                     &self.tips[step.arm],
                     *object_in_link,
                 )?,
+                GraspAction::Detach
+                    if state
+                        .holder(self.world, &oid)?
+                        .is_none_or(|(h, _)| h != *robot) =>
+                {
+                    // A giver letting go after the taker took hold.
+                }
                 GraspAction::Detach => {
                     // Released where the holder's hand was at the event.
                     let mut at_release = state.clone();
