@@ -397,6 +397,47 @@ fn assignment(
     Ok(out)
 }
 
+/// Whether arm `r` can hold object `object` at `pose` with some grasp: a collision-free IK
+/// solution with the hand allowed to touch the object (the object resting there, or held
+/// by the arm at the goal). The SSG's reach spheres only bound the workspace; this is the
+/// real test of the thesis's `ArmSet_init` / `ArmSet_goal` membership.
+pub(crate) fn can_hold_at(
+    cx: &mut Context<'_>,
+    state: &State,
+    r: usize,
+    object: usize,
+    pose: &Isometry3<f64>,
+) -> Result<bool, PlanError> {
+    let object_id = cx
+        .world
+        .object_ids()
+        .nth(object)
+        .unwrap_or_default()
+        .to_owned();
+    let grasps = cx.world.grasps(&object_id)?.to_vec();
+    let world = cx.touch_world(r, object)?;
+    let robot = cx.robot(r);
+    let mut st = state.clone();
+    if st.holder(&world, &object_id)?.is_some() {
+        st.detach(&world, &object_id)?;
+    }
+    st.set_object_pose(&world, &object_id, *pose)?;
+    let scene = Scene::new(world, st)?;
+    let here = scene.configuration(&robot)?.to_vec();
+    for (_, g) in &grasps {
+        let tool = pose * g;
+        if cx
+            .ik(r, &tool, std::slice::from_ref(&here), &|q| {
+                scene.is_valid(&robot, q).unwrap_or(false)
+            })?
+            .is_some()
+        {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
 /// Plans task `task` (object `object`, goal `goal`) through `chain` from `state`: every
 /// grasp assignment in turn, and at each handover the meet points in order, until one set of
 /// legs is complete. Steps are numbered from `offset`.

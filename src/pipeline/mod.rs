@@ -64,6 +64,11 @@ pub enum PlanError {
     Internal(String),
 }
 
+/// Routes asked of the SSG per task (best first), and routes whose legs are planned at most
+/// (after the routes whose first arm cannot pick or last arm cannot place are dropped).
+const MAX_ROUTES: usize = 12;
+const MAX_PLANNED_ROUTES: usize = 3;
+
 /// Options of [`plan`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
@@ -184,7 +189,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         let from = Point3::from(start.translation.vector);
         let to = Point3::from(task.goal.translation.vector);
         let t = Instant::now();
-        let routes = graph.graph.k_best(&from, &to, &cost, 3).map_err(|e| {
+        let routes = graph.graph.k_best(&from, &to, &cost, MAX_ROUTES).map_err(|e| {
             PlanError::Infeasible(format!(
                 "task {ti} ({} from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] at step {step}): {e}; robots reaching the start: [{}], the goal: [{}]; components: {}",
                 task.object,
@@ -207,8 +212,34 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
         let mut failures = Vec::new();
         let mut planned = None;
+        // Which arms can really hold the object at its start and at its goal (IK, collision
+        // free, some grasp), asked once per arm.
+        let mut at_start: HashMap<usize, bool> = HashMap::new();
+        let mut at_goal: HashMap<usize, bool> = HashMap::new();
+        let mut tried = 0usize;
         for (k, route) in routes.iter().enumerate() {
             let chain: Vec<usize> = route.arms.iter().map(|a| a.0 as usize).collect();
+            let (first, last) = (chain[0], *chain.last().expect("a route has an arm"));
+            if !*match at_start.entry(first) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(chain::can_hold_at(&mut cx, &state, first, object, &start)?)
+                }
+            } {
+                continue;
+            }
+            if !*match at_goal.entry(last) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(e) => e.insert(chain::can_hold_at(
+                    &mut cx, &state, last, object, &task.goal,
+                )?),
+            } {
+                continue;
+            }
+            if tried == MAX_PLANNED_ROUTES {
+                break;
+            }
+            tried += 1;
             if let Some(legs) = chain::plan_task(
                 &mut cx,
                 ti,
@@ -224,9 +255,23 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
             }
         }
         let Some((k, chain, legs)) = planned else {
+            let names = |m: &HashMap<usize, bool>, ok: bool| {
+                let mut v: Vec<String> = m
+                    .iter()
+                    .filter(|(_, b)| **b == ok)
+                    .map(|(r, _)| graph.arms[*r].robot.clone())
+                    .collect();
+                v.sort();
+                v.join(", ")
+            };
             return Err(PlanError::Infeasible(format!(
-                "task {ti} ({}): no route could be planned: {}",
+                "task {ti} ({}): no route could be planned ({} routes; arms that can hold it at the start: [{}], cannot: [{}]; at the goal: [{}], cannot: [{}]): {}",
                 task.object,
+                routes.len(),
+                names(&at_start, true),
+                names(&at_start, false),
+                names(&at_goal, true),
+                names(&at_goal, false),
                 failures
                     .iter()
                     .map(ToString::to_string)
