@@ -1,7 +1,7 @@
 //! Every shipped scenario with tasks is geometrically feasible, independent of `relay plan`:
 //! the initial state is collision-free; for each task the SSG (reach spheres, step 0) has a
 //! fewest-handover route, and it is the one the scenario's header promises (`# route: a -> b`
-//! lines, one per task in task order); the first arm has a collision-free IK solution at a
+//! lines, one per task in task order) and, when it has handovers, the only one that short; the first arm has a collision-free IK solution at a
 //! grasp of the object's start (the object held, checked against the world with the scene's
 //! margin) and at its pre-grasp (backed off `[plan].approach` along the tool's -z, the object
 //! free); the last arm likewise at the goal (place, and the retreat after release); and each
@@ -9,6 +9,7 @@
 //! object with one grasp and the taker takes it with another, both arms and the held object
 //! free of everything. The grasps chain: the arm that takes with a grasp gives (or places)
 //! with it. Iterates `scenarios/`, so a new scenario is covered without editing this file.
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -116,9 +117,9 @@ struct Case<'a> {
     s: &'a Scenario,
     /// The world of picks and places.
     scene: Scene,
-    /// The world of handovers: each object may touch every robot's touch links (the taker's
-    /// fingers close on an object the giver holds).
-    handover_world: Arc<World>,
+    /// Per taker, the world of its handovers: there the objects may touch the taker's touch
+    /// links (its fingers close on an object the giver holds).
+    taker_worlds: RefCell<HashMap<String, Arc<World>>>,
 }
 
 impl Case<'_> {
@@ -127,6 +128,21 @@ impl Case<'_> {
     }
     fn tip(&self, robot: &str) -> &str {
         &self.s.robot(robot).unwrap().tip_link
+    }
+
+    fn taker_world(&self, taker: &str) -> Arc<World> {
+        let mut worlds = self.taker_worlds.borrow_mut();
+        let w = worlds.entry(taker.to_owned()).or_insert_with(|| {
+            let mut w = self.s.build_world().unwrap();
+            for l in w.touch_links(taker, self.tip(taker)).unwrap() {
+                for o in &self.s.objects {
+                    w.allow_collision(&Body::Object(o.solid.id.clone()), &Body::link(taker, &l))
+                        .unwrap();
+                }
+            }
+            Arc::new(w)
+        });
+        Arc::clone(w)
     }
 
     /// Pick (at the object's start) or place (at `at`) by `robot` with `grasp`.
@@ -163,7 +179,7 @@ impl Case<'_> {
         gg: &Isometry3<f64>,
         tg: &Isometry3<f64>,
     ) -> Option<Point3<f64>> {
-        let w = &self.handover_world;
+        let w = &self.taker_world(taker);
         let mut scene = Scene::new(Arc::clone(w), self.scene.state().clone()).unwrap();
         let gtool = self.tool(giver);
         scene
@@ -219,15 +235,6 @@ fn every_scenario_with_tasks_is_feasible() {
         }
         let world = s.build_world().unwrap_or_else(|e| panic!("{e}"));
         let state = s.initial_state(&world).unwrap_or_else(|e| panic!("{e}"));
-        let mut hw = s.build_world().unwrap();
-        for o in &s.objects {
-            for r in &s.robots {
-                for l in hw.touch_links(&r.id, &r.tip_link).unwrap() {
-                    hw.allow_collision(&Body::Object(o.solid.id.clone()), &Body::link(&r.id, l))
-                        .unwrap();
-                }
-            }
-        }
         let world = Arc::new(world);
         let scene = Scene::new(Arc::clone(&world), state).unwrap();
         for r in &s.robots {
@@ -267,7 +274,7 @@ fn every_scenario_with_tasks_is_feasible() {
         let case = Case {
             s: &s,
             scene,
-            handover_world: Arc::new(hw),
+            taker_worlds: RefCell::new(HashMap::new()),
         };
         for (ti, task) in s.tasks.iter().enumerate() {
             let obj = s
@@ -305,6 +312,19 @@ fn every_scenario_with_tasks_is_feasible() {
                 to.coords.as_slice(),
                 arms.join(" -> ")
             );
+            // A relay's promised chain must be the only one with that few handovers.
+            let best = graph.graph.k_best(&from, &to, &ssg::Cost::Hops, 2).unwrap();
+            if arms.len() > 1
+                && let Some(other) = best.iter().find(|r| r.arms != route.arms)
+                && other.handover_count() == route.handover_count()
+            {
+                let other: Vec<&str> = other.arms.iter().map(|a| graph.robot(*a)).collect();
+                failures.push(format!(
+                    "{name}: {} ties with {}",
+                    other.join(" -> "),
+                    arms.join(" -> ")
+                ));
+            }
             if let Some(p) = promised.get(ti)
                 && &arms != p
             {
