@@ -134,15 +134,7 @@ impl Context<'_> {
             else {
                 continue;
             };
-            // Continuous joints: into the planner's bounds.
-            for (v, (lo, hi)) in q.iter_mut().zip(bounds.lower().iter().zip(bounds.upper())) {
-                while *v > *hi && *v - 2.0 * std::f64::consts::PI >= *lo {
-                    *v -= 2.0 * std::f64::consts::PI;
-                }
-                while *v < *lo && *v + 2.0 * std::f64::consts::PI <= *hi {
-                    *v += 2.0 * std::f64::consts::PI;
-                }
-            }
+            wrap_into(&mut q, &bounds);
             if q.iter()
                 .zip(bounds.lower().iter().zip(bounds.upper()))
                 .all(|(v, (lo, hi))| v >= lo && v <= hi)
@@ -152,6 +144,20 @@ impl Context<'_> {
             }
         }
         Ok(None)
+    }
+}
+
+/// Continuous joints (and any revolute value a turn outside): shifted by whole turns into
+/// the planner's bounds (`[-π, π]` for continuous joints), which changes no pose.
+fn wrap_into(q: &mut [f64], bounds: &motion::JointBounds) {
+    use std::f64::consts::TAU;
+    for (v, (lo, hi)) in q.iter_mut().zip(bounds.lower().iter().zip(bounds.upper())) {
+        while *v > *hi && *v - TAU >= *lo {
+            *v -= TAU;
+        }
+        while *v < *lo && *v + TAU <= *hi {
+            *v += TAU;
+        }
     }
 }
 
@@ -244,10 +250,23 @@ impl Builder<'_, '_> {
         )?;
         self.cx.motion_s += began.elapsed().as_secs_f64();
         if let Some(f) = &out.failure {
+            let start = scene.configuration(&robot)?.to_vec();
+            let mut why = format!("{f:?}");
+            if !scene.is_valid(&robot, &start)? {
+                let pairs = scene.colliding_pairs(&robot, &start)?;
+                why = format!(
+                    "the start collides: {}",
+                    pairs
+                        .iter()
+                        .map(|(a, b)| format!("{a} with {b}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
             return Ok(Err(LegFailure {
                 arm: robot,
                 leg: leg.into(),
-                why: format!("{f:?}"),
+                why,
             }));
         }
         let mut last = usize::MAX;
@@ -702,6 +721,12 @@ fn meet_points_of(
     };
     let out = meetpoint::k_best(&problem, 3, &options).map_err(to_err)?;
     b.cx.meetpoint_s += began.elapsed().as_secs_f64();
+    let (gb, tb) = (b.cx.world.joint_bounds(&gid)?, b.cx.world.joint_bounds(&tid)?);
+    let mut out = out;
+    for mp in &mut out.meet_points {
+        wrap_into(&mut mp.q_giver, &gb);
+        wrap_into(&mut mp.q_taker, &tb);
+    }
     if out.is_none() {
         tracing::info!(giver = %gid, taker = %tid, "no meet point: {}", out.explanation);
     }
