@@ -27,6 +27,9 @@ pub enum Command {
     /// Plan one arm in a scenario's scene to joint values or a tool pose; prints the timed
     /// trajectory.
     Motion(cmd::motion::MotionArgs),
+    /// The scenario's Shared Space Graph at a step: arms, overlaps, each task's arms and
+    /// fewest-handover chain (advisory: exit 0 even without a route); `--json`, `--dot`, `--svg`.
+    Ssg(cmd::ssg::SsgArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
 }
@@ -53,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Pddl(args) => cmd::pddl::run(args),
         Command::Bench(args) => cmd::bench::run(args),
         Command::Motion(args) => cmd::motion::run(args),
+        Command::Ssg(args) => cmd::ssg::run(args),
     };
     match result {
         Ok(code) => code,

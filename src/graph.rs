@@ -8,7 +8,7 @@ use std::sync::Arc;
 use meetpoint::Sphere;
 use motion::scene::{Geometry, World};
 use nalgebra::{Isometry3, Point3};
-use ssg::{Arm, ArmId, Obstacle, ReachSphere, SharedSpaceGraph};
+use ssg::{Arm, ArmId, Obstacle, ReachSphere, Route, RouteError, SharedRegion, SharedSpaceGraph};
 
 use crate::scenario::{Scenario, ScenarioError};
 
@@ -36,6 +36,26 @@ pub struct ScenarioGraph {
     pub graph: SharedSpaceGraph,
     /// The arms, in scenario order.
     pub arms: Vec<ArmInfo>,
+}
+
+/// What the graph says about one of the scenario's tasks: the arms that reach the object's
+/// start (its pose in the scenario) and its goal, and the fewest-handover chain between them.
+#[derive(Debug, Clone)]
+pub struct TaskReach {
+    /// The object's id.
+    pub object: String,
+    /// The object's start: its pose in the scenario.
+    pub start: Isometry3<f64>,
+    /// The task's goal pose.
+    pub goal: Isometry3<f64>,
+    /// The robots whose reach sphere holds the start (`ArmSet_init`, Def. 4.2.2), in
+    /// scenario order.
+    pub reach_start: Vec<String>,
+    /// The robots whose reach sphere holds the goal (`ArmSet_goal`, Def. 4.2.3).
+    pub reach_goal: Vec<String>,
+    /// The fewest-handover chain (BFS, Def. 4.2.4), or why there is none
+    /// ([`ScenarioGraph::explain`] words it with robot ids).
+    pub route: Result<Route, RouteError>,
 }
 
 /// The reach sphere of each robot in its base frame, estimated once (mobile bases move the
@@ -147,7 +167,127 @@ impl ScenarioGraph {
         self.graph
             .components()
             .into_iter()
-            .map(|c| c.into_iter().map(|id| self.robot(id).to_owned()).collect())
+            .map(|c| self.robots(&c))
             .collect()
+    }
+
+    /// The robot ids of graph arms.
+    pub fn robots(&self, ids: &[ArmId]) -> Vec<String> {
+        ids.iter().map(|&id| self.robot(id).to_owned()).collect()
+    }
+
+    /// The edges, sorted by their pair of arms (scenario order, the lower first; a lens's
+    /// normal points from the first to the second).
+    pub fn edges(&self) -> Vec<&SharedRegion> {
+        let mut v: Vec<&SharedRegion> = self.graph.shared_regions().collect();
+        v.sort_by_key(|r| r.arms());
+        v
+    }
+
+    /// The ids of the scenario's obstacles whose centre lies in arm `id`'s workspace (those
+    /// its obstacle cost counts, Def. 4.2.5). `scenario` must be the one the graph was built
+    /// from.
+    pub fn obstacles_in(&self, scenario: &Scenario, id: ArmId) -> Vec<String> {
+        self.graph
+            .obstacles_in(id)
+            .unwrap_or_default()
+            .into_iter()
+            .filter_map(|o| scenario.obstacles.get(o.0 as usize))
+            .map(|o| o.id.clone())
+            .collect()
+    }
+
+    /// Every task of `scenario` (the one the graph was built from) as the graph sees it.
+    pub fn tasks(&self, scenario: &Scenario) -> Result<Vec<TaskReach>, ScenarioError> {
+        scenario
+            .tasks
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let object = scenario
+                    .objects
+                    .iter()
+                    .find(|o| o.solid.id == t.object)
+                    .ok_or_else(|| {
+                        err(
+                            scenario,
+                            &format!("tasks[{i}].object"),
+                            format!("no object '{}'", t.object),
+                        )
+                    })?;
+                let start = object.solid.pose;
+                let (from, to) = (
+                    Point3::from(start.translation.vector),
+                    Point3::from(t.goal.translation.vector),
+                );
+                Ok(TaskReach {
+                    object: t.object.clone(),
+                    start,
+                    goal: t.goal,
+                    reach_start: self.robots_reaching(&from),
+                    reach_goal: self.robots_reaching(&to),
+                    route: self.graph.fewest_handovers(&from, &to),
+                })
+            })
+            .collect()
+    }
+
+    /// Why there is no route, in robot ids (the text of [`RouteError`] names graph ids).
+    pub fn explain(&self, e: &RouteError) -> String {
+        let p = |p: &Point3<f64>| format!("({:.3}, {:.3}, {:.3})", p.x, p.y, p.z);
+        let list = |ids: &[ArmId]| self.robots(ids).join(", ");
+        match e {
+            RouteError::NoArmReachesStart { point } => {
+                format!("no robot reaches the start {}", p(point))
+            }
+            RouteError::NoArmReachesGoal { point } => {
+                format!("no robot reaches the goal {}", p(point))
+            }
+            RouteError::Disconnected {
+                start_arms,
+                goal_arms,
+                start_component,
+            } => format!(
+                "the robots reaching the start ({}) and those reaching the goal ({}) lie in \
+                 different components of the graph; the start's component is [{}]",
+                list(start_arms),
+                list(goal_arms),
+                list(start_component)
+            ),
+            other => other.to_string(),
+        }
+    }
+
+    /// The graph in Graphviz DOT: an undirected graph `ssg` with one node per robot (named
+    /// and labelled by its id, scenario order, with its obstacle count) and one edge per
+    /// shared region (labelled with its handover point).
+    pub fn to_dot(&self) -> String {
+        use std::fmt::Write as _;
+        let q = |s: &str| format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""));
+        let mut s = String::from("graph ssg {\n");
+        for a in &self.arms {
+            let n = self.graph.arm(a.id).map_or(0, Arm::obstacle_count);
+            let _ = writeln!(
+                s,
+                "    {} [label={} obstacles={n}];",
+                q(&a.robot),
+                q(&a.robot)
+            );
+        }
+        for r in self.edges() {
+            let [a, b] = r.arms();
+            let h = r.handover_point();
+            let _ = writeln!(
+                s,
+                "    {} -- {} [label=\"({:.3}, {:.3}, {:.3})\"];",
+                q(self.robot(a)),
+                q(self.robot(b)),
+                h.x,
+                h.y,
+                h.z
+            );
+        }
+        s.push_str("}\n");
+        s
     }
 }

@@ -212,7 +212,7 @@ fn pddl_syntax_errors_give_file_line_and_column() {
 /// `type` (a snake_case word) and `data` (an object), whichever crate writes it.
 #[test]
 fn every_json_line_of_every_command_is_one_type_data_envelope() {
-    let runs: [&[&str]; 5] = [
+    let runs: [&[&str]; 6] = [
         &["planners", "--json"],
         &["joints", "scenarios/joint_boxes.toml", "--json"],
         &[
@@ -238,6 +238,7 @@ fn every_json_line_of_every_command_is_one_type_data_envelope() {
             "taskplan/tests/fixtures/kitchen/problem-two-orders.pddl",
             "--json",
         ],
+        &["ssg", "scenarios/planar_two_arms.toml", "--json"],
     ];
     let mut kinds = std::collections::BTreeSet::new();
     for args in runs {
@@ -261,8 +262,8 @@ fn every_json_line_of_every_command_is_one_type_data_envelope() {
             kinds.insert(kind.to_owned());
         }
     }
-    // One kind per command at least: planner, motion, bench_motion, task_plan.
-    for k in ["planner", "motion", "bench_motion", "task_plan"] {
+    // One kind per command at least: planner, motion, bench_motion, task_plan, ssg.
+    for k in ["planner", "motion", "bench_motion", "task_plan", "ssg"] {
         assert!(kinds.contains(k), "{k} missing from {kinds:?}");
     }
 }
