@@ -326,6 +326,41 @@ fn attrs(svg: &str, tag: &str, class: &str, name: &str) -> Vec<f64> {
         .collect()
 }
 
+/// Checks that `svg` is a well-nested tree of tags under one `<svg>` root and that text holds no
+/// raw `<` or unescaped `&`.
+fn assert_well_formed(svg: &str) {
+    let mut stack: Vec<&str> = Vec::new();
+    let mut rest = svg;
+    let mut roots = 0;
+    while let Some(i) = rest.find('<') {
+        let text = &rest[..i];
+        for (k, _) in text.match_indices('&') {
+            let entity = &text[k..];
+            assert!(
+                ["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"]
+                    .iter()
+                    .any(|e| entity.starts_with(e)),
+                "raw & in {text:?}"
+            );
+        }
+        let j = rest[i..].find('>').expect("a closed tag") + i;
+        let tag = &rest[i + 1..j];
+        assert!(!tag.contains('<'), "< inside a tag: {tag}");
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(stack.pop(), Some(name.trim()), "mismatched </{name}>");
+        } else if !tag.ends_with('/') {
+            let name = tag.split_whitespace().next().unwrap();
+            if stack.is_empty() {
+                roots += 1;
+            }
+            stack.push(name);
+        }
+        rest = &rest[j + 1..];
+    }
+    assert!(stack.is_empty(), "unclosed {stack:?}");
+    assert_eq!(roots, 1);
+}
+
 #[test]
 fn svg_draws_a_circle_per_workspace_a_line_per_edge_and_every_task() {
     let d = ssg_json(&[SIX]);
@@ -342,6 +377,7 @@ fn svg_draws_a_circle_per_workspace_a_line_per_edge_and_every_task() {
     );
     assert!(svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches("<svg").count(), 1);
+    assert_well_formed(&svg);
     let count = |s: &str| svg.matches(s).count();
     assert_eq!(count("<circle class=\"workspace\""), 6);
     assert_eq!(count("<line class=\"edge\""), 6);
