@@ -30,6 +30,9 @@ pub enum Command {
     /// Relay every task's object through a chain of arms: SSG route, meet points, motions,
     /// schedule; writes the plan file.
     Plan(cmd::plan::PlanArgs),
+    /// The scenario's Shared Space Graph at a step: arms, overlaps, each task's arms and
+    /// fewest-handover chain (advisory: exit 0 even without a route); `--json`, `--dot`, `--svg`.
+    Ssg(cmd::ssg::SsgArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
 }
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(args),
         Command::Motion(args) => cmd::motion::run(args),
         Command::Plan(args) => cmd::plan::run(args),
+        Command::Ssg(args) => cmd::ssg::run(args),
     };
     match result {
         Ok(code) => code,

@@ -5,3 +5,4 @@ pub mod graph;
 pub mod pipeline;
 pub mod planfile;
 pub mod scenario;
+pub mod svg;

@@ -6,3 +6,4 @@ pub mod motion;
 pub mod pddl;
 pub mod plan;
 pub mod planners;
+pub mod ssg;
