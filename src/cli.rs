@@ -29,6 +29,9 @@ pub enum Command {
     Motion(cmd::motion::MotionArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
+    /// Replay a plan file with every arm moving at once and check it: collisions, joint and
+    /// velocity limits, grasps, objects at their goals (exit 1 on the first violation).
+    Validate(cmd::validate::ValidateArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -53,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Pddl(args) => cmd::pddl::run(args),
         Command::Bench(args) => cmd::bench::run(args),
         Command::Motion(args) => cmd::motion::run(args),
+        Command::Validate(args) => cmd::validate::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,7 +1,8 @@
 //! The one writer of every `--json` output: JSON Lines, each line one envelope
 //! `{"type": KIND, "data": {...}}` (snake_case field names), as `relay pddl --json` writes its
 //! `task_plan` lines. Kinds: `planner`, `unsupported_planner` (`relay planners`), `motion`
-//! (`relay joints`, `relay motion`), `bench_motion` and `bench_modes` (`relay bench motion`).
+//! (`relay joints`, `relay motion`), `bench_motion` and `bench_modes` (`relay bench motion`), `validation`
+//! (`relay validate`).
 use std::io::Write;
 
 use serde::Serialize;

@@ -4,3 +4,4 @@
 pub mod graph;
 pub mod planfile;
 pub mod scenario;
+pub mod validate;

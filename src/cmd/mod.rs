@@ -4,3 +4,4 @@ pub mod joints;
 pub mod motion;
 pub mod pddl;
 pub mod planners;
+pub mod validate;
