@@ -653,3 +653,113 @@ fn bad_input_is_exit_2_not_a_violation() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("nan.json:"), "{err}");
 }
+
+#[test]
+fn a_collision_between_two_far_apart_instants_is_found_by_subdividing() {
+    let cell = Cell::new();
+    let mut q = cell.start("left");
+    q[0] -= 2.5; // through the post, as above, but written as two samples only
+    let mut b = Builder::new(&cell);
+    b.go("left", MotionKindJson::Transit, None, 0.0, &q, SPEED);
+    let mut plan = b.plan(&cell);
+    let m = &mut plan.motions[0];
+    let last = m.trajectory.pop().unwrap();
+    m.trajectory.truncate(1);
+    m.trajectory.push(last);
+    // A time step longer than the plan: only the two samples are instants of the grid, and
+    // neither collides.
+    let path = temp_file("sparse.json", &serde_json::to_string(&plan).unwrap());
+    let o = relay(&[
+        "validate",
+        SCENARIO,
+        path.to_str().unwrap(),
+        "--dt",
+        "100",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let line: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let v = first(&line["data"]);
+    assert_eq!(v["kind"], "collision", "{v}");
+    assert!(bodies(v).contains(&"obstacle post".to_owned()), "{v}");
+    // 2.5 rad at the edge resolution of 0.02 rad: at least 125 instants.
+    assert!(line["data"]["instants"].as_u64().unwrap() >= 125, "{line}");
+}
+
+#[test]
+fn grasps_must_follow_who_holds_the_object() {
+    let cell = Cell::new();
+    let (plan, times) = handover_plan(&cell, &Twist::default());
+    // The right arm takes the ball but the left one never lets go.
+    let mut p = plan.clone();
+    p.grasp_events
+        .retain(|e| !(e.arm == "left" && e.action == GraspAction::Detach));
+    let (code, out, _) = validate_text("no_release.json", &p);
+    assert_eq!(code, Some(1));
+    assert!(
+        out.starts_with(&format!(
+            "invalid at t={:.3} s: grasp event 1: right attaches object ball while left holds it \
+             and does not let go at this instant",
+            times.handover
+        )),
+        "{out}"
+    );
+    // The left arm lets go of the ball the right one holds.
+    let mut p = plan.clone();
+    p.grasp_events.last_mut().unwrap().arm = "left".into();
+    let (code, data) = validate_json("wrong_release.json", &p);
+    assert_eq!(code, Some(1));
+    let v = first(&data);
+    assert_eq!(v["kind"], "grasp");
+    assert!((v["t"].as_f64().unwrap() - times.release).abs() < 1e-12);
+    assert!(
+        v["what"]
+            .as_str()
+            .unwrap()
+            .contains("left lets go of object ball, which it does not hold"),
+        "{v}"
+    );
+    // ... so the ball ends in the right arm's hand.
+    let last = data["violations"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .clone();
+    assert_eq!(last["kind"], "goal");
+    assert!(
+        last["what"]
+            .as_str()
+            .unwrap()
+            .contains("still held by right"),
+        "{last}"
+    );
+}
+
+#[test]
+fn the_library_call_relay_plan_makes_agrees_with_the_binary() {
+    use relay::validate::{ValidateOptions, ViolationKind, validate};
+    let cell = Cell::new();
+    let (plan, _) = handover_plan(&cell, &Twist::default());
+    let report = validate(&cell.scenario, &plan, &ValidateOptions::default()).unwrap();
+    assert!(report.is_valid(), "{:?}", report.first);
+    let (_, data) = validate_json("valid_lib.json", &plan);
+    assert_eq!(data["instants"].as_u64(), Some(report.instants as u64));
+    let fast = Twist {
+        transfer_speed: Some(2.0 * SPEED),
+        ..Twist::default()
+    };
+    let (plan, _) = handover_plan(&cell, &fast);
+    let report = validate(&cell.scenario, &plan, &ValidateOptions::default()).unwrap();
+    assert_eq!(report.first.unwrap().kind, ViolationKind::Velocity);
+    // Bad input is an error, not a report.
+    let mut p = plan;
+    p.motions[0].trajectory[0].q[0] = f64::NAN;
+    let e = validate(&cell.scenario, &p, &ValidateOptions::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "motions[0].trajectory[0].q[0]: not a finite number"
+    );
+    let e = validate(&cell.scenario, &p, &ValidateOptions { dt: 0.0 }).unwrap_err();
+    assert!(e.to_string().contains("time step"), "{e}");
+}
