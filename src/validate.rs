@@ -67,6 +67,11 @@ const GRASP_TOL: f64 = 1e-9;
 const HOLD_TOL: (f64, f64) = (1e-3, 0.01);
 /// An object's end pose against its goal (m, rad).
 const GOAL_TOL: (f64, f64) = (5e-3, 0.05);
+/// Most instants of the time grid a replay takes on (a makespan of about 70 h at 5 ms).
+pub const MAX_INSTANTS: f64 = 5e7;
+/// Most instants one stretch between two grid instants is subdivided into (a plan moving a
+/// joint that far in one step is already over its limits or its velocity).
+const MAX_SUBDIVISION: usize = 100_000;
 
 /// Settings of a replay.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -244,6 +249,14 @@ pub enum ValidateError {
     /// The time step is not a positive number.
     #[error("the time step must be a positive number of seconds, not {0}")]
     BadStep(f64),
+    /// The plan is too long for the time step (more than [`MAX_INSTANTS`] instants).
+    #[error("a replay of {span} s at a step of {dt} s takes more than {MAX_INSTANTS:e} instants")]
+    TooLong {
+        /// The time the plan spans (s).
+        span: f64,
+        /// The time step (s).
+        dt: f64,
+    },
     /// The planning scene refused a query (an internal error: the input was checked).
     #[error("the scene refused the replay: {0}")]
     Scene(#[from] SceneError),
@@ -558,7 +571,7 @@ pub fn validate(
         .zip(&per_arm)
         .map(|(a, list)| ArmTimeline::new(a.start.clone(), list.iter().map(|&i| &plan.motions[i])))
         .collect();
-    let instants = instants(plan, &events, options.dt);
+    let instants = instants(plan, &events, options.dt)?;
     let mut replay = Replay {
         world: Arc::clone(&world),
         fk: Scene::new(Arc::clone(&world), initial.clone())?,
@@ -587,7 +600,7 @@ pub fn validate(
                 .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()))
                 .fold(0.0, f64::max);
             if moved > resolution {
-                let n = (moved / resolution).ceil() as usize;
+                let n = ((moved / resolution).ceil() as usize).min(MAX_SUBDIVISION);
                 let mut qs = vec![Vec::new(); arms.len()];
                 for s in 1..n {
                     let ts = t0 + (t - t0) * s as f64 / n as f64;
@@ -919,7 +932,7 @@ fn touch_windows(
 
 /// The instants of the replay before subdivision: 0, dt, 2 dt, ... to the end, every
 /// motion's start and end, every sample and every grasp event, sorted, without duplicates.
-fn instants(plan: &PlanFile, events: &[Event], dt: f64) -> Vec<f64> {
+fn instants(plan: &PlanFile, events: &[Event], dt: f64) -> Result<Vec<f64>, ValidateError> {
     let mut times: Vec<f64> = Vec::new();
     let mut push = |t: f64| {
         if t.is_finite() {
@@ -937,12 +950,19 @@ fn instants(plan: &PlanFile, events: &[Event], dt: f64) -> Vec<f64> {
         push(e.t);
     }
     let end = times.iter().copied().fold(plan.makespan.max(0.0), f64::max);
+    let begin = times.iter().copied().fold(0.0, f64::min);
+    if (end - begin) / dt > MAX_INSTANTS {
+        return Err(ValidateError::TooLong {
+            span: end - begin,
+            dt,
+        });
+    }
     let steps = (end / dt + 1e-9).floor() as usize;
     times.extend((0..=steps).map(|k| k as f64 * dt));
     times.push(end);
     times.sort_by(f64::total_cmp);
     times.dedup_by(|b, a| *b - *a <= TIME_TOL);
-    times
+    Ok(times)
 }
 
 /// The replay's moving parts: the state (joints, objects, holders), a scene per set of

@@ -762,4 +762,39 @@ fn the_library_call_relay_plan_makes_agrees_with_the_binary() {
     );
     let e = validate(&cell.scenario, &p, &ValidateOptions { dt: 0.0 }).unwrap_err();
     assert!(e.to_string().contains("time step"), "{e}");
+    // A step so fine the grid would not fit in memory is refused, not attempted.
+    let (plan, _) = handover_plan(&cell, &Twist::default());
+    let e = validate(&cell.scenario, &plan, &ValidateOptions { dt: 1e-9 }).unwrap_err();
+    assert!(
+        matches!(e, relay::validate::ValidateError::TooLong { .. }),
+        "{e}"
+    );
+}
+
+#[test]
+fn overlapping_motions_of_one_arm_are_invalid() {
+    let cell = Cell::new();
+    let (mut plan, _) = handover_plan(&cell, &Twist::default());
+    let place = plan
+        .motions
+        .iter_mut()
+        .find(|m| m.kind == MotionKindJson::Place)
+        .unwrap();
+    place.start -= 0.1;
+    for s in &mut place.trajectory {
+        s.t -= 0.1;
+    }
+    let t = place.start;
+    let (code, data) = validate_json("overlap.json", &plan);
+    assert_eq!(code, Some(1));
+    let v = first(&data);
+    assert_eq!(v["kind"], "overlap", "{v}");
+    assert!((v["t"].as_f64().unwrap() - t).abs() < 1e-12, "{v}");
+    assert!(
+        v["what"]
+            .as_str()
+            .unwrap()
+            .contains("(right place) starts at"),
+        "{v}"
+    );
 }

@@ -43,7 +43,7 @@ pub fn run(args: &ValidateArgs) -> CmdResult {
     let options = ValidateOptions { dt: args.dt };
     let report = validate(&scenario, &plan, &options).map_err(|e| match e {
         ValidateError::BadPlan { .. } => anyhow!("{}: {e}", args.plan.display()),
-        ValidateError::BadStep(_) => anyhow!("--dt: {e}"),
+        ValidateError::BadStep(_) | ValidateError::TooLong { .. } => anyhow!("--dt: {e}"),
         other => anyhow::Error::new(other),
     })?;
     let mut out = std::io::stdout().lock();
