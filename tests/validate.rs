@@ -798,3 +798,25 @@ fn overlapping_motions_of_one_arm_are_invalid() {
         "{v}"
     );
 }
+
+#[test]
+fn a_grasp_named_after_a_scenario_grasp_must_be_that_grasp() {
+    let cell = Cell::new();
+    let (mut plan, times) = handover_plan(&cell, &Twist::default());
+    let e = &mut plan.grasp_events[0];
+    assert_eq!(e.grasp, "side");
+    e.tool_in_object.xyz[1] += 1e-6; // well within the 1 mm of the pose check
+    let (code, data) = validate_json("other_grasp.json", &plan);
+    assert_eq!(code, Some(1));
+    let v = first(&data);
+    assert_eq!(v["kind"], "grasp", "{v}");
+    assert!((v["t"].as_f64().unwrap() - times.attach).abs() < 1e-12);
+    assert!(
+        v["what"]
+            .as_str()
+            .unwrap()
+            .contains("the tool_in_object of grasp 'side' is not the scenario's"),
+        "{v}"
+    );
+    assert_eq!(data["violations"].as_array().unwrap().len(), 1, "{data}");
+}
