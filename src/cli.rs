@@ -35,6 +35,9 @@ pub enum Command {
     Ssg(cmd::ssg::SsgArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
+    /// Replay a plan file with every arm moving at once and check it: collisions, joint and
+    /// velocity limits, grasps, objects at their goals (exit 1 on the first violation).
+    Validate(cmd::validate::ValidateArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -61,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Motion(args) => cmd::motion::run(args),
         Command::Plan(args) => cmd::plan::run(args),
         Command::Ssg(args) => cmd::ssg::run(args),
+        Command::Validate(args) => cmd::validate::run(args),
     };
     match result {
         Ok(code) => code,

@@ -6,3 +6,4 @@ pub mod pipeline;
 pub mod planfile;
 pub mod scenario;
 pub mod svg;
+pub mod validate;

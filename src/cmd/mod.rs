@@ -7,3 +7,4 @@ pub mod pddl;
 pub mod plan;
 pub mod planners;
 pub mod ssg;
+pub mod validate;
