@@ -107,6 +107,8 @@ pub enum ViolationKind {
     Grasp,
     /// An object not resting at its goal at the end.
     Goal,
+    /// A base moved while an arm was moving, or to a pose that is not the scenario's.
+    Base,
 }
 
 impl ViolationKind {
@@ -121,6 +123,7 @@ impl ViolationKind {
             ViolationKind::Collision => "collision",
             ViolationKind::Grasp => "grasp",
             ViolationKind::Goal => "goal",
+            ViolationKind::Base => "base",
         }
     }
 }
@@ -504,9 +507,49 @@ pub fn validate(
         });
     }
     events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut base_moves: Vec<(f64, BaseSet)> = Vec::new();
+    let mut violations = Vec::new();
+    for (i, m) in plan.base_moves.iter().enumerate() {
+        finite(|| format!("base_moves[{i}].t"), m.t)?;
+        let mut bases = Vec::with_capacity(m.bases.len());
+        for (k, b) in m.bases.iter().enumerate() {
+            let r = robot(&|| format!("base_moves[{i}].bases[{k}].id"), &b.id)?;
+            let p = pose(format!("base_moves[{i}].bases[{k}].pose"), &b.pose)?;
+            let want = world.base_pose_at(&b.id, m.step)?;
+            let (d, a) = pose_gap(&want, &p);
+            if d > GRASP_TOL || a > GRASP_TOL {
+                violations.push(Violation {
+                    t: m.t,
+                    kind: ViolationKind::Base,
+                    what: format!(
+                        "base move {i}: robot '{}' is not where the scenario puts its base at step {} ({d:.3e} m, {a:.3e} rad off)",
+                        b.id, m.step
+                    ),
+                    bodies: vec![b.id.clone()],
+                });
+            }
+            bases.push((r, p));
+        }
+        for (k, mo) in plan.motions.iter().enumerate() {
+            if mo.start + TIME_TOL < m.t && m.t < mo.start + mo.duration - TIME_TOL {
+                violations.push(Violation {
+                    t: m.t,
+                    kind: ViolationKind::Base,
+                    what: format!(
+                        "base move {i} happens during motion {k} of '{}' ({:.3}-{:.3} s): bases move only while every arm stands still",
+                        mo.arm,
+                        mo.start,
+                        mo.start + mo.duration
+                    ),
+                    bodies: vec![mo.arm.clone()],
+                });
+            }
+        }
+        base_moves.push((m.t, bases));
+    }
+    base_moves.sort_by(|a, b| a.0.total_cmp(&b.0));
 
     // ----- rules that need no replay -----
-    let mut violations = Vec::new();
     if plan.makespan < 0.0 {
         violations.push(Violation {
             t: 0.0,
@@ -571,7 +614,11 @@ pub fn validate(
         .zip(&per_arm)
         .map(|(a, list)| ArmTimeline::new(a.start.clone(), list.iter().map(|&i| &plan.motions[i])))
         .collect();
-    let instants = instants(plan, &events, options.dt)?;
+    let mut instants = instants(plan, &events, options.dt)?;
+    instants.extend(base_moves.iter().map(|m| m.0).filter(|t| t.is_finite()));
+    instants.sort_by(f64::total_cmp);
+    instants.dedup_by(|b, a| *b - *a <= TIME_TOL);
+    let mut next_move = 0;
     let mut replay = Replay {
         world: Arc::clone(&world),
         fk: Scene::new(Arc::clone(&world), initial.clone())?,
@@ -592,6 +639,12 @@ pub fn validate(
     for &t in &instants {
         for (r, tl) in timelines.iter().enumerate() {
             tl.at(t, &mut q[r]);
+        }
+        while next_move < base_moves.len() && base_moves[next_move].0 <= t + TIME_TOL {
+            replay.move_bases(&base_moves[next_move].1)?;
+            next_move += 1;
+            // The arms stood still while the bases moved: no subdivision across the move.
+            prev = None;
         }
         if let Some((t0, q0)) = &prev {
             let moved = q0
@@ -965,6 +1018,9 @@ fn instants(plan: &PlanFile, events: &[Event], dt: f64) -> Result<Vec<f64>, Vali
     Ok(times)
 }
 
+/// Robots' new base poses at a base move: (robot index, pose).
+type BaseSet = Vec<(usize, Isometry3<f64>)>;
+
 /// The replay's moving parts: the state (joints, objects, holders), a scene per set of
 /// allowed touches, and what was found.
 struct Replay<'a> {
@@ -1060,6 +1116,17 @@ impl Replay<'_> {
             });
         }
         self.colliding = true;
+        Ok(())
+    }
+
+    /// Moves robots' bases (a mobile base driving between tasks).
+    fn move_bases(&mut self, bases: &[(usize, Isometry3<f64>)]) -> Result<(), ValidateError> {
+        for (r, p) in bases {
+            self.state
+                .set_base_pose(&self.world, self.arms[*r].id, *p)?;
+        }
+        self.fk.set_state(self.state.clone())?;
+        self.version += 1;
         Ok(())
     }
 

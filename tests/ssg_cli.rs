@@ -247,8 +247,9 @@ fn a_planar_three_link_arm_reaches_0_75() {
     let d = ssg_json(&[PLANAR]);
     let s = spheres(&d);
     assert_eq!(s.len(), 2);
-    // Links 0.3 + 0.3 + 0.15 = 0.75 m around the bases at (0, 0, 0) and (0.9, 0, 0).
-    for ((id, c, r), b) in s.iter().zip([[0.0, 0.0, 0.0], [0.9, 0.0, 0.0]]) {
+    // Links 0.3 + 0.3 + 0.15 = 0.75 m around the thesis's bases (0.68, -0.65) and
+    // (0.78, 0.65).
+    for ((id, c, r), b) in s.iter().zip([[0.68, -0.65, 0.0], [0.78, 0.65, 0.0]]) {
         assert!((r - 0.75).abs() < 0.75 * 0.02, "{id}: reach radius {r}");
         assert!(dist(*c, b) < 0.015, "{id}: reach centre {c:?}");
     }

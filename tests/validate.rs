@@ -209,6 +209,7 @@ impl Builder {
             tasks: Vec::new(),
             motions: self.motions,
             grasp_events: self.events,
+            base_moves: Vec::new(),
             makespan,
             planning_time_s: 0.0,
             stages: Stages::default(),

@@ -20,6 +20,9 @@ use crate::graph::ArmInfo;
 use crate::planfile::{GraspAction, MotionKindJson};
 use crate::scenario::{PlanSettings, Scenario};
 
+/// Candidates the meet-point search refines at most per grasp pair.
+const MEETPOINT_CANDIDATES: usize = 16;
+
 /// A meet point as the plan records it.
 #[derive(Debug, Clone)]
 pub(crate) struct ChosenMeetPoint {
@@ -378,45 +381,27 @@ impl Builder<'_, '_> {
     }
 }
 
-/// The grasps of each arm of the chain, from the object's grasps: arm k holds with
-/// `grasps[(first + k) % n]`, so consecutive arms differ when there are two or more; with
-/// one grasp the takers alternate with the facing relation's grasp.
-fn assignment(
-    grasps: &[(String, Isometry3<f64>)],
-    first: usize,
-    chain_len: usize,
-    gap: f64,
-) -> Result<Vec<Grasp>, PlanError> {
-    let n = grasps.len();
-    let mut out = Vec::with_capacity(chain_len);
-    for k in 0..chain_len {
-        if n >= 2 {
-            let (id, pose) = &grasps[(first + k) % n];
-            out.push(Grasp {
-                id: id.clone(),
-                pose: *pose,
-            });
-        } else {
-            let (id, pose) = &grasps[0];
-            if k % 2 == 0 {
-                out.push(Grasp {
-                    id: id.clone(),
-                    pose: *pose,
-                });
-            } else {
-                let rel =
-                    Relation::facing(*pose, gap).map_err(|e| PlanError::Internal(e.to_string()))?;
-                out.push(Grasp {
-                    id: format!("{id}/facing"),
-                    pose: rel.taker_grasp,
-                });
-            }
-        }
+/// The object's grasps as the pipeline uses them; an object with one grasp also offers
+/// the taker's side of the facing relation (`<id>/facing`) for handovers.
+fn grasp_options(grasps: &[(String, Isometry3<f64>)], gap: f64) -> Result<Vec<Grasp>, PlanError> {
+    let mut out: Vec<Grasp> = grasps
+        .iter()
+        .map(|(id, pose)| Grasp {
+            id: id.clone(),
+            pose: *pose,
+        })
+        .collect();
+    if let [(id, pose)] = grasps {
+        let rel = Relation::facing(*pose, gap).map_err(|e| PlanError::Internal(e.to_string()))?;
+        out.push(Grasp {
+            id: format!("{id}/facing"),
+            pose: rel.taker_grasp,
+        });
     }
     Ok(out)
 }
 
-/// Whether arm `r` can hold object `object` at `pose` with some grasp: a collision-free IK
+/// Whether arm `r` can hold object `object` at `pose` with some grasp (or with `only`): a collision-free IK
 /// solution with the hand allowed to touch the object (the object resting there, or held
 /// by the arm at the goal). The SSG's reach spheres only bound the workspace; this is the
 /// real test of the thesis's `ArmSet_init` / `ArmSet_goal` membership.
@@ -426,6 +411,7 @@ pub(crate) fn can_hold_at(
     r: usize,
     object: usize,
     pose: &Isometry3<f64>,
+    only: Option<&Grasp>,
 ) -> Result<bool, PlanError> {
     let object_id = cx
         .world
@@ -433,7 +419,10 @@ pub(crate) fn can_hold_at(
         .nth(object)
         .unwrap_or_default()
         .to_owned();
-    let grasps = cx.world.grasps(&object_id)?.to_vec();
+    let grasps: Vec<(String, Isometry3<f64>)> = match only {
+        Some(g) => vec![(g.id.clone(), g.pose)],
+        None => cx.world.grasps(&object_id)?.to_vec(),
+    };
     let world = cx.touch_world(r, object)?;
     let robot = cx.robot(r);
     let mut st = state.clone();
@@ -483,8 +472,8 @@ pub(crate) fn plan_task(
             "object '{object_id}' has no grasps: give it `grasps` (tool poses in its frame)"
         )));
     }
+    let options = grasp_options(&grasps, cx.settings.handover_gap)?;
     for first in 0..grasps.len() {
-        let assigned = assignment(&grasps, first, chain.len(), cx.settings.handover_gap)?;
         let mut b = Builder {
             cx,
             task,
@@ -494,7 +483,7 @@ pub(crate) fn plan_task(
             steps: Vec::new(),
             offset,
         };
-        match legs(&mut b, goal, chain, &assigned)? {
+        match legs(&mut b, goal, chain, &options, first)? {
             Ok(meet_points) => {
                 return Ok(Some(TaskLegs {
                     steps: b.steps,
@@ -508,13 +497,18 @@ pub(crate) fn plan_task(
     Ok(None)
 }
 
+/// The legs of one chain, the first arm picking with `options[first]`; at each handover the
+/// taker's grasp is the first of the other grasps that gives a meet point whose legs plan
+/// (the last arm's only among those it can place with).
 fn legs(
     b: &mut Builder<'_, '_>,
     goal: &Isometry3<f64>,
     chain: &[usize],
-    grasps: &[Grasp],
+    options: &[Grasp],
+    first_grasp: usize,
 ) -> LegResult<Vec<ChosenMeetPoint>> {
     let approach = b.cx.settings.approach;
+    let mut grasps: Vec<Grasp> = vec![options[first_grasp].clone()];
     let first = chain[0];
     let object_pose = b.state.object_pose(b.cx.world, &b.object_id)?;
     // 1. First arm: pick.
@@ -569,35 +563,58 @@ fn legs(
     let mut meet_points = Vec::new();
     for k in 0..chain.len() - 1 {
         let (giver, taker) = (chain[k], chain[k + 1]);
-        let mps = meet_points_of(b, giver, taker, &grasps[k], &grasps[k + 1])?;
-        if mps.is_empty() {
-            return Ok(Err(LegFailure {
-                arm: format!("{}→{}", b.cx.robot(giver), b.cx.robot(taker)),
-                leg: "meet point".into(),
-                why: "no meet point (see the meet-point explanation)".into(),
-            }));
-        }
+        let held = grasps[k].clone();
+        let last_taker = k + 2 == chain.len();
         let mut done = None;
         let mut why = Vec::new();
-        for mp in mps {
-            let saved = (b.state.clone(), b.steps.len());
-            match handover(b, giver, taker, &grasps[k], &grasps[k + 1], &mp)? {
-                Ok(ev) => {
-                    done = Some((mp, ev));
-                    break;
-                }
-                Err(f) => {
-                    why.push(f.to_string());
-                    b.state = saved.0;
-                    b.steps.truncate(saved.1);
+        for g_taker in options.iter().filter(|g| g.id != held.id) {
+            // The last taker must be able to hold it at the goal and above it (backed off).
+            let above = goal
+                * g_taker.pose
+                * Translation3::new(0.0, 0.0, -approach)
+                * g_taker.pose.inverse();
+            if last_taker
+                && !(can_hold_at(b.cx, &b.state, taker, b.object, goal, Some(g_taker))?
+                    && can_hold_at(b.cx, &b.state, taker, b.object, &above, Some(g_taker))?)
+            {
+                why.push(format!(
+                    "{} cannot place with grasp '{}'",
+                    b.cx.robot(taker),
+                    g_taker.id
+                ));
+                continue;
+            }
+            let mps = meet_points_of(b, giver, taker, &held, g_taker)?;
+            if mps.is_empty() {
+                why.push(format!(
+                    "no meet point with grasps '{}' / '{}'",
+                    held.id, g_taker.id
+                ));
+                continue;
+            }
+            for mp in mps {
+                let saved = (b.state.clone(), b.steps.len());
+                match handover(b, giver, taker, &held, g_taker, &mp)? {
+                    Ok(ev) => {
+                        done = Some((mp, ev, g_taker.clone()));
+                        break;
+                    }
+                    Err(f) => {
+                        why.push(f.to_string());
+                        b.state = saved.0;
+                        b.steps.truncate(saved.1);
+                    }
                 }
             }
+            if done.is_some() {
+                break;
+            }
         }
-        let Some((mp, ev)) = done else {
+        let Some((mp, ev, g_taker)) = done else {
             return Ok(Err(LegFailure {
                 arm: format!("{}→{}", b.cx.robot(giver), b.cx.robot(taker)),
                 leg: "handover".into(),
-                why: format!("every meet point failed: {}", why.join("; ")),
+                why: format!("giver holding '{}': {}", held.id, why.join("; ")),
             }));
         };
         last_event = ev;
@@ -607,9 +624,10 @@ fn legs(
             object: mp.object,
             q_from: mp.q_giver.clone(),
             q_to: mp.q_taker.clone(),
-            grasp_from: grasps[k].id.clone(),
-            grasp_to: grasps[k + 1].id.clone(),
+            grasp_from: held.id.clone(),
+            grasp_to: g_taker.id.clone(),
         });
+        grasps.push(g_taker);
     }
     let _ = last_event;
 
@@ -715,13 +733,20 @@ fn meet_points_of(
     let tarm = Arm::with_reach(tchain, ta.base, ta.tool, ta.reach).map_err(to_err)?;
     let relation = Relation::from_grasps(g_giver.pose, g_taker.pose).map_err(to_err)?;
     let problem = HandoverProblem::new(garm, tarm, relation).with_clearance(&check);
+    // Fewer candidates than the crate's default: a grasp pair without a meet point is common
+    // here (the pipeline tries the pairs in turn), and the search refines every candidate
+    // before it gives up.
     let options = MeetpointOptions {
         seed: b.cx.seed,
+        max_candidates: MEETPOINT_CANDIDATES,
         ..MeetpointOptions::default()
     };
     let out = meetpoint::k_best(&problem, 3, &options).map_err(to_err)?;
     b.cx.meetpoint_s += began.elapsed().as_secs_f64();
-    let (gb, tb) = (b.cx.world.joint_bounds(&gid)?, b.cx.world.joint_bounds(&tid)?);
+    let (gb, tb) = (
+        b.cx.world.joint_bounds(&gid)?,
+        b.cx.world.joint_bounds(&tid)?,
+    );
     let mut out = out;
     for mp in &mut out.meet_points {
         wrap_into(&mut mp.q_giver, &gb);

@@ -42,6 +42,7 @@ use crate::planfile::{
     Sample, Stages, TaskEntry,
 };
 use crate::scenario::{RouteRule, Scenario, ScenarioError};
+use crate::validate::{ValidateOptions, validate};
 use schedule::{StepKind, Timeline};
 
 /// Why `relay plan` produced no plan.
@@ -222,16 +223,16 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
             let (first, last) = (chain[0], *chain.last().expect("a route has an arm"));
             if !*match at_start.entry(first) {
                 std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                std::collections::hash_map::Entry::Vacant(e) => {
-                    e.insert(chain::can_hold_at(&mut cx, &state, first, object, &start)?)
-                }
+                std::collections::hash_map::Entry::Vacant(e) => e.insert(chain::can_hold_at(
+                    &mut cx, &state, first, object, &start, None,
+                )?),
             } {
                 continue;
             }
             if !*match at_goal.entry(last) {
                 std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
                 std::collections::hash_map::Entry::Vacant(e) => e.insert(chain::can_hold_at(
-                    &mut cx, &state, last, object, &task.goal,
+                    &mut cx, &state, last, object, &task.goal, None,
                 )?),
             } {
                 continue;
@@ -290,19 +291,75 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     stages.meetpoint_ms = cx.meetpoint_s * 1e3;
     stages.motion_ms = cx.motion_s * 1e3;
 
+    let mut planned = None;
+    for sequential in [options.sequential, true] {
+        let (mut plan, checks) = schedule_and_assemble(
+            scenario,
+            &world,
+            &initial,
+            &steps,
+            &limits,
+            &task_entries,
+            options,
+            &stages,
+            sequential,
+        )?;
+        let t = Instant::now();
+        let report = validate(scenario, &plan, &ValidateOptions::default())
+            .map_err(|e| PlanError::Internal(format!("the plan file is not valid input: {e}")))?;
+        plan.stages.validate_ms = t.elapsed().as_secs_f64() * 1e3;
+        plan.planning_time_s = began.elapsed().as_secs_f64();
+        match report.first {
+            None => {
+                planned = Some((plan, checks));
+                break;
+            }
+            Some(v) if !sequential => {
+                tracing::warn!(
+                    "the overlapping schedule failed validation ({v}); scheduling one step after another"
+                );
+            }
+            Some(v) => {
+                return Err(PlanError::Internal(format!(
+                    "the plan failed validation: {v}"
+                )));
+            }
+        }
+    }
+    let (plan, schedule_checks) = planned.expect("a validated plan or an error");
+    Ok(Planned {
+        plan,
+        tasks: summaries,
+        schedule_checks,
+    })
+}
+
+/// Places the steps on the clock and writes the plan file's records.
+#[allow(clippy::too_many_arguments)]
+fn schedule_and_assemble(
+    scenario: &Scenario,
+    world: &Arc<motion::scene::World>,
+    initial: &motion::scene::State,
+    steps: &[schedule::Step],
+    limits: &[motion::timing::TimingLimits],
+    task_entries: &[(usize, Vec<usize>, Vec<chain::ChosenMeetPoint>)],
+    options: &PlanOptions,
+    stages: &Stages,
+    sequential: bool,
+) -> Result<(PlanFile, usize), PlanError> {
     // Schedule.
     let t = Instant::now();
     let task_starts: Vec<f64> = scenario.tasks.iter().map(|t| t.start_time).collect();
-    let dt = check_step(&world, &limits);
-    let mut timeline = Timeline::new(&world, &initial, &steps, dt)?;
-    timeline.place_all(options.sequential, &task_starts)?;
+    let dt = check_step(world, limits);
+    let mut timeline = Timeline::new(world, initial, steps, dt)?;
+    timeline.place_all(sequential, &task_starts)?;
+    let mut stages = *stages;
     stages.schedule_ms = t.elapsed().as_secs_f64() * 1e3;
 
     let robot_ids: Vec<String> = world.robot_ids().map(str::to_owned).collect();
     let mut motions = Vec::new();
     let mut events = Vec::new();
     let mut moves = Vec::new();
-    let _ = &base_moves;
     for (i, step) in steps.iter().enumerate() {
         let p = timeline.placed()[i];
         match &step.what {
@@ -372,8 +429,9 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let makespan = timeline.placed().iter().map(|p| p.end).fold(0.0, f64::max);
     let tasks = task_entries
-        .into_iter()
+        .iter()
         .map(|(ti, chain, mps)| {
+            let ti = *ti;
             let (start, end) = steps
                 .iter()
                 .zip(timeline.placed())
@@ -388,15 +446,15 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
                 end,
                 goal: (&scenario.tasks[ti].goal).into(),
                 meet_points: mps
-                    .into_iter()
+                    .iter()
                     .map(|m| MeetPointEntry {
                         from: robot_ids[m.from].clone(),
                         to: robot_ids[m.to].clone(),
                         object_pose: PoseJson::from(&m.object),
-                        q_from: m.q_from,
-                        q_to: m.q_to,
-                        grasp_from: m.grasp_from,
-                        grasp_to: m.grasp_to,
+                        q_from: m.q_from.clone(),
+                        q_to: m.q_to.clone(),
+                        grasp_from: m.grasp_from.clone(),
+                        grasp_to: m.grasp_to.clone(),
                     })
                     .collect(),
             }
@@ -421,14 +479,10 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         grasp_events: events.into_iter().map(|(_, _, e)| e).collect(),
         base_moves: moves,
         makespan,
-        planning_time_s: began.elapsed().as_secs_f64(),
+        planning_time_s: 0.0,
         stages,
     };
-    Ok(Planned {
-        plan,
-        tasks: summaries,
-        schedule_checks: timeline.checks,
-    })
+    Ok((plan, timeline.checks))
 }
 
 /// Every robot must be collision-free where `state` puts it (the start, or after the bases
