@@ -286,18 +286,16 @@ impl PlanFile {
 
     /// Writes the plan whole or not at all: to a temporary file beside `path`, then renamed.
     pub fn write(&self, path: &Path) -> anyhow::Result<()> {
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-        let tmp = match dir {
-            Some(d) => d.join(format!(
-                ".{}.tmp",
-                path.file_name().and_then(|n| n.to_str()).unwrap_or("plan")
-            )),
-            None => Path::new(&format!(
-                ".{}.tmp",
-                path.file_name().and_then(|n| n.to_str()).unwrap_or("plan")
-            ))
-            .to_path_buf(),
-        };
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        // Unique per process, so two writers of the same file never share a temporary.
+        let tmp = dir.join(format!(
+            ".{}.{}.tmp",
+            path.file_name().and_then(|n| n.to_str()).unwrap_or("plan"),
+            std::process::id()
+        ));
         let result = (|| -> anyhow::Result<()> {
             let mut f = std::fs::File::create(&tmp)
                 .with_context(|| format!("{}: cannot create", tmp.display()))?;
