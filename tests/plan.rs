@@ -292,3 +292,20 @@ fn a_mobile_base_moves_between_tasks_and_the_next_route_is_computed_there() {
     let d = (at.translation.vector - s.tasks[1].goal.translation.vector).norm();
     assert!(d < 5e-3, "the object ends {d} m from task 1's goal");
 }
+
+#[test]
+fn the_svg_top_view_draws_every_tool_path_and_meet_point() {
+    let svg = temp_file("pair.svg", "");
+    std::fs::remove_file(&svg).unwrap();
+    let (_, plan) = plan_to(PAIR, "pair_svg.json", &["--svg", svg.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let count = |class: &str| text.matches(&format!("class=\"{class}\"")).count();
+    assert_eq!(
+        count("tool_path"),
+        plan["motions"].as_array().unwrap().len()
+    );
+    assert_eq!(count("meet"), 1);
+    assert_eq!(count("workspace"), 2);
+    assert_eq!(count("chain"), 2, "one leg per arm of the chain");
+    assert!(text.trim_end().ends_with("</svg>"));
+}

@@ -5,6 +5,7 @@ pub mod joints;
 pub mod motion;
 pub mod pddl;
 pub mod plan;
+pub mod plan_svg;
 pub mod planners;
 pub mod ssg;
 pub mod validate;

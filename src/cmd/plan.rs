@@ -1,4 +1,4 @@
-//! `relay plan SCENARIO [-o PLAN.json] [--planner NAME] [--seed N] [--json]`: every task of
+//! `relay plan SCENARIO [-o PLAN.json] [--planner NAME] [--seed N] [--svg FILE] [--json]`: every task of
 //! the scenario relayed through a chain of arms (SSG route, meet points, primitive tasks,
 //! motions, schedule), then written as a plan file (written whole or not at all) with a
 //! one-screen summary. Exit 0 with a plan, 1 when a task has no plan (with the explanation),
@@ -30,6 +30,10 @@ pub struct PlanArgs {
     /// Override the planner's time limit per motion (seconds).
     #[arg(long)]
     pub time_limit: Option<f64>,
+    /// Also draw the plan from above (SVG): workspaces, SSG edges, obstacles, each object's
+    /// start, goal and meet points, every arm's tool path in its colour.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
     /// Schedule every step after the one before (no arms moving at once).
     #[arg(long)]
     pub sequential: bool,
@@ -65,6 +69,9 @@ pub fn run(args: &PlanArgs) -> CmdResult {
         Err(e) => return Err(anyhow::anyhow!("{}: {e}", args.scenario.display())),
     };
     let p = &planned.plan;
+    if let Some(svg) = &args.svg {
+        super::plan_svg::write(&scenario, p, svg)?;
+    }
     if let Some(out) = &args.output {
         p.write(out)?;
     }
@@ -131,6 +138,9 @@ pub fn run(args: &PlanArgs) -> CmdResult {
     )?;
     if let Some(o) = &args.output {
         writeln!(out, "  plan written to {}", o.display())?;
+    }
+    if let Some(o) = &args.svg {
+        writeln!(out, "  top view written to {}", o.display())?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -198,7 +198,7 @@ fn xy_of(p: &Isometry3<f64>) -> [f64; 2] {
 /// The top view: obstacles, workspaces, edges between bases, bases, and per task its start,
 /// goal and route — the object's way from its start through the handover points to its goal,
 /// each leg in the colour of the arm that carries it.
-fn top_view(scenario: &Scenario, g: &ScenarioGraph, tasks: &[TaskReach]) -> TopView {
+pub(crate) fn top_view(scenario: &Scenario, g: &ScenarioGraph, tasks: &[TaskReach]) -> TopView {
     let mut v = TopView::new();
     v.set_title(&format!("{} — SSG at step {}", scenario.name, g.step));
     for o in &scenario.obstacles {
