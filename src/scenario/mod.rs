@@ -19,6 +19,7 @@
 //! base_link = "panda_link0"
 //! tip_link = "panda_hand_tcp"
 //! base = { xyz = [0.0, 0.0, 0.0], rpy = [0.0, 0.0, 0.0] }   # or quat = [w, x, y, z]
+//! tool = { xyz = [0.0, 0.0, 0.0] } # tool frame in the tip link: z approach, y closing
 //! start = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 //! base_steps = [{ step = 2, xyz = [1.0, 0.0, 0.0] }]        # mobile base: pose from step 2
 //!
@@ -59,6 +60,11 @@
 //! [planner]                         # the planner table of DESIGN.md
 //! name = "RRTConnect"
 //! time_limit = 1.0
+//!
+//! [plan]                            # relay plan's pipeline (PlanSettings; all optional)
+//! pick_wait = 0.5
+//! handover_wait = 1.0
+//! route = "fewest_handovers"        # or obstacle_count, obstacle_volume
 //! ```
 mod build;
 mod raw;
