@@ -567,7 +567,16 @@ fn legs(
         let last_taker = k + 2 == chain.len();
         let mut done = None;
         let mut why = Vec::new();
-        for g_taker in options.iter().filter(|g| g.id != held.id) {
+        // Hands facing each other first: the taker's approach axis most nearly opposite the
+        // giver's, in the object's frame (the thesis's handover relation).
+        let mut candidates: Vec<&Grasp> = options.iter().filter(|g| g.id != held.id).collect();
+        let axis = |g: &Grasp| g.pose.rotation * nalgebra::Vector3::z();
+        candidates.sort_by(|a, b| {
+            axis(a)
+                .dot(&axis(&held))
+                .total_cmp(&axis(b).dot(&axis(&held)))
+        });
+        for g_taker in candidates {
             // The last taker must be able to hold it at the goal and above it (backed off).
             let above = goal
                 * g_taker.pose

@@ -298,7 +298,6 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
             &world,
             &initial,
             &steps,
-            &limits,
             &task_entries,
             options,
             &stages,
@@ -341,7 +340,6 @@ fn schedule_and_assemble(
     world: &Arc<motion::scene::World>,
     initial: &motion::scene::State,
     steps: &[schedule::Step],
-    limits: &[motion::timing::TimingLimits],
     task_entries: &[(usize, Vec<usize>, Vec<chain::ChosenMeetPoint>)],
     options: &PlanOptions,
     stages: &Stages,
@@ -350,7 +348,7 @@ fn schedule_and_assemble(
     // Schedule.
     let t = Instant::now();
     let task_starts: Vec<f64> = scenario.tasks.iter().map(|t| t.start_time).collect();
-    let dt = check_step(world, limits);
+    let dt = check_step(world, steps);
     let mut timeline = Timeline::new(world, initial, steps, dt)?;
     timeline.place_all(sequential, &task_starts)?;
     let mut stages = *stages;
@@ -526,12 +524,20 @@ fn check_state(
 }
 
 /// The scheduler's check step: no joint of any arm moves more than the world's edge
-/// resolution between two checked instants.
-fn check_step(world: &motion::scene::World, limits: &[motion::timing::TimingLimits]) -> f64 {
-    let vmax = limits
-        .iter()
-        .flat_map(|l| l.velocity().iter().copied())
-        .fold(0.0, f64::max);
+/// resolution between two checked instants, at the fastest any planned motion really moves
+/// (each rest-to-rest segment peaks half-way through it).
+fn check_step(world: &motion::scene::World, steps: &[schedule::Step]) -> f64 {
+    let mut vmax = 0.0f64;
+    for s in steps {
+        if let StepKind::Motion { trajectory, .. } = &s.what {
+            let times = trajectory.waypoint_times();
+            for w in times.windows(2) {
+                if let Ok(v) = trajectory.velocity_at(0.5 * (w[0] + w[1])) {
+                    vmax = v.iter().fold(vmax, |m, x| m.max(x.abs()));
+                }
+            }
+        }
+    }
     if vmax > 0.0 {
         (world.edge_resolution() / vmax).clamp(1e-3, 0.05)
     } else {
