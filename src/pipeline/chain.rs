@@ -20,6 +20,9 @@ use crate::graph::ArmInfo;
 use crate::planfile::{GraspAction, MotionKindJson};
 use crate::scenario::{PlanSettings, Scenario};
 
+/// Meet points asked for when the best one's legs fail.
+const MEETPOINT_ALTERNATIVES: usize = 3;
+
 /// Candidates the meet-point search refines at most per grasp pair.
 const MEETPOINT_CANDIDATES: usize = 16;
 
@@ -593,7 +596,8 @@ fn legs(
                 ));
                 continue;
             }
-            let mps = meet_points_of(b, giver, taker, &held, g_taker)?;
+            // The best meet point first; the alternatives only when its legs fail.
+            let mut mps = meet_points_of(b, giver, taker, &held, g_taker, 1)?;
             if mps.is_empty() {
                 why.push(format!(
                     "no meet point with grasps '{}' / '{}'",
@@ -601,7 +605,22 @@ fn legs(
                 ));
                 continue;
             }
-            for mp in mps {
+            let mut k = 0;
+            loop {
+                if k == 1 {
+                    let first = mps[0].position();
+                    let more =
+                        meet_points_of(b, giver, taker, &held, g_taker, MEETPOINT_ALTERNATIVES)?;
+                    mps.extend(
+                        more.into_iter()
+                            .filter(|m| (m.position() - first).norm() > 1e-6),
+                    );
+                }
+                if k >= mps.len() {
+                    break;
+                }
+                let mp = mps[k].clone();
+                k += 1;
                 let saved = (b.state.clone(), b.steps.len());
                 match handover(b, giver, taker, &held, g_taker, &mp)? {
                     Ok(ev) => {
@@ -708,6 +727,7 @@ fn meet_points_of(
     taker: usize,
     g_giver: &Grasp,
     g_taker: &Grasp,
+    k: usize,
 ) -> Result<Vec<meetpoint::MeetPoint>, PlanError> {
     let began = std::time::Instant::now();
     let world = b.cx.touch_world(taker, b.object)?;
@@ -750,7 +770,7 @@ fn meet_points_of(
         max_candidates: MEETPOINT_CANDIDATES,
         ..MeetpointOptions::default()
     };
-    let out = meetpoint::k_best(&problem, 3, &options).map_err(to_err)?;
+    let out = meetpoint::k_best(&problem, k, &options).map_err(to_err)?;
     b.cx.meetpoint_s += began.elapsed().as_secs_f64();
     let (gb, tb) = (
         b.cx.world.joint_bounds(&gid)?,
