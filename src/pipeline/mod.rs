@@ -17,7 +17,7 @@
 //!    arm's transfer above the goal, its straight place, release and back-off.
 //!    When a leg fails: the next meet point, then the next grasp assignment, then the next
 //!    route, then an explanation naming the arms, the leg and why.
-//! 5. [`schedule`] places the steps on one clock, each as early as its predecessors and the
+//! 5. the scheduler (`schedule.rs`) places the steps on one clock, each as early as its predecessors and the
 //!    arms already moving allow (checked with every arm moving at once).
 //!
 //! Mobile bases (`base_steps`): task `i` runs at step `i` of the dynamic SSG (the last
