@@ -309,3 +309,20 @@ fn the_svg_top_view_draws_every_tool_path_and_meet_point() {
     assert_eq!(count("chain"), 2, "one leg per arm of the chain");
     assert!(text.trim_end().ends_with("</svg>"));
 }
+
+#[test]
+fn another_planner_on_the_command_line_drops_the_scenarios_planner_parameters() {
+    // planar_two_arms names AStarGrid with `step`; RRTConnect has no such parameter.
+    let o = relay(&[
+        "plan",
+        "scenarios/planar_two_arms.toml",
+        "--planner",
+        "RRTConnect",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("(RRTConnect, seed 0)"),
+        "{}",
+        stdout(&o)
+    );
+}

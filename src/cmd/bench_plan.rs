@@ -23,6 +23,10 @@ pub struct PlanBenchArgs {
     /// Runs per scenario (at least 1).
     #[arg(long, default_value_t = 10, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub runs: usize,
+    /// Override every scenario's planner (OMPL's class name, or AStarGrid), with its default
+    /// parameters.
+    #[arg(long)]
+    pub planner: Option<String>,
     /// First seed; run i plans with seed + i (wrapping round at 2^64).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -64,6 +68,12 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
             let mut options = PlanOptions::from_scenario(&scenario);
             options.seed = args.seed.wrapping_add(i as u64);
             options.planner.seed = options.seed;
+            if let Some(p) = &args.planner
+                && *p != options.planner.name
+            {
+                options.planner.name = p.clone();
+                options.planner.params.clear();
+            }
             let result = plan(&scenario, &options);
             let ms = t.elapsed().as_secs_f64() * 1e3;
             match result {
@@ -108,6 +118,7 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
         if args.json {
             let data = serde_json::json!({
                 "scenario": scenario.name,
+                "planner": args.planner.clone().unwrap_or_else(|| scenario.planner.name.clone()),
                 "runs": args.runs,
                 "success_rate": rate,
                 "median_ms": m(&times),
@@ -125,8 +136,9 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
         } else {
             writeln!(
                 out,
-                "{}: {}/{} planned, median {:.1} ms, p95 {:.1} ms (ssg {:.1}, meet points {:.1}, motions {:.1}, schedule {:.1}, validate {:.1} ms), makespan {:.2} s",
+                "{} ({}): {}/{} planned, median {:.1} ms, p95 {:.1} ms (ssg {:.1}, meet points {:.1}, motions {:.1}, schedule {:.1}, validate {:.1} ms), makespan {:.2} s",
                 scenario.name,
+                args.planner.as_deref().unwrap_or(&scenario.planner.name),
                 solved,
                 args.runs,
                 m(&times),

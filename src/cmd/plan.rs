@@ -21,7 +21,7 @@ pub struct PlanArgs {
     /// Write the plan file here (JSON; the plan-file contract of DESIGN.md).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
-    /// Override the planner (OMPL's class name, or AStarGrid).
+    /// Override the planner (OMPL's class name, or AStarGrid), with its default parameters.
     #[arg(long)]
     pub planner: Option<String>,
     /// Override the seed of every random choice.
@@ -48,8 +48,12 @@ pub struct PlanArgs {
 pub fn run(args: &PlanArgs) -> CmdResult {
     let scenario = Scenario::load(&args.scenario)?;
     let mut options = PlanOptions::from_scenario(&scenario);
-    if let Some(p) = &args.planner {
+    if let Some(p) = &args.planner
+        && *p != options.planner.name
+    {
+        // The scenario's parameters belong to its own planner.
         options.planner.name = p.clone();
+        options.planner.params.clear();
     }
     if let Some(s) = args.seed {
         options.seed = s;
