@@ -326,3 +326,9 @@ fn another_planner_on_the_command_line_drops_the_scenarios_planner_parameters() 
         stdout(&o)
     );
 }
+
+#[test]
+fn the_largest_seed_wraps_round() {
+    let o = relay(&["plan", PAIR, "--seed", "18446744073709551615"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

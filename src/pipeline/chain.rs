@@ -48,6 +48,8 @@ pub(crate) struct Grasp {
 /// Everything the legs of one task need.
 pub(crate) struct Context<'a> {
     pub world: &'a Arc<World>,
+    /// The scenario file (for errors).
+    pub scenario_path: std::path::PathBuf,
     /// The arms at the current step (bases move with the dynamic SSG).
     pub arms: Vec<ArmInfo>,
     pub settings: &'a PlanSettings,
@@ -136,7 +138,8 @@ impl Context<'_> {
         }
         for (i, s) in tries.iter().enumerate() {
             let attempts = if i < seeds.len() { 20 } else { 5 };
-            let Ok(mut q) = chain.inverse_restarts(&local, s, attempts, self.seed + i as u64)
+            let Ok(mut q) =
+                chain.inverse_restarts(&local, s, attempts, self.seed.wrapping_add(i as u64))
             else {
                 continue;
             };
@@ -172,11 +175,14 @@ fn backed_off(tool: &Isometry3<f64>, d: f64) -> Isometry3<f64> {
     tool * Translation3::new(0.0, 0.0, -d)
 }
 
-/// A leg's failure: which arm, which primitive task, why.
-#[derive(Debug, Clone)]
-pub(crate) struct LegFailure {
+/// A leg's failure: which arm (or arm pair), which primitive task, why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegFailure {
+    /// The arm, or `giver→taker` for a handover.
     pub arm: String,
+    /// The primitive task (`pick`, `transfer to the meet point`, `handover`, ...).
     pub leg: String,
+    /// Why it failed.
     pub why: String,
 }
 
@@ -471,9 +477,11 @@ pub(crate) fn plan_task(
         .to_owned();
     let grasps = cx.world.grasps(&object_id)?.to_vec();
     if grasps.is_empty() {
-        return Err(PlanError::Infeasible(format!(
-            "object '{object_id}' has no grasps: give it `grasps` (tool poses in its frame)"
-        )));
+        return Err(PlanError::Scenario(crate::scenario::ScenarioError {
+            file: cx.scenario_path.clone(),
+            place: format!("objects (object '{object_id}')"),
+            message: "the object has no grasps: give it `grasps` (tool poses in its frame)".into(),
+        }));
     }
     let options = grasp_options(&grasps, cx.settings.handover_gap)?;
     for first in 0..grasps.len() {

@@ -27,6 +27,8 @@
 mod chain;
 mod schedule;
 
+pub use chain::LegFailure;
+
 use std::collections::HashMap;
 use std::sync::Arc;
 use std::time::Instant;
@@ -59,7 +61,7 @@ pub enum PlanError {
     Motion(#[from] motion::MotionError),
     /// No plan exists for a task, with the explanation (exit 1).
     #[error("{0}")]
-    Infeasible(String),
+    Infeasible(Box<NoPlan>),
     /// Something that should not happen (exit 2).
     #[error("internal: {0}")]
     Internal(String),
@@ -69,6 +71,78 @@ pub enum PlanError {
 /// (after the routes whose first arm cannot pick or last arm cannot place are dropped).
 const MAX_ROUTES: usize = 12;
 const MAX_PLANNED_ROUTES: usize = 3;
+
+/// Why a task has no plan: where the object is and must go, who can hold it there, and
+/// what every tried route, grasp and meet point ran into.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoPlan {
+    /// The task's index.
+    pub task: usize,
+    /// Its object.
+    pub object: String,
+    /// The object's position when the task starts, and its goal position.
+    pub from: Point3<f64>,
+    /// The goal position.
+    pub to: Point3<f64>,
+    /// The step of the dynamic SSG the task was planned at.
+    pub step: usize,
+    /// The SSG's answer when it has no route at all (no arm reaches a point, or the arms
+    /// reaching them lie in different components).
+    pub no_route: Option<String>,
+    /// Robots whose reach sphere holds the start / the goal.
+    pub reach_start: Vec<String>,
+    /// Robots whose reach sphere holds the goal.
+    pub reach_goal: Vec<String>,
+    /// The SSG's components, as robot ids.
+    pub components: Vec<Vec<String>>,
+    /// Routes the SSG offered.
+    pub routes: usize,
+    /// Robots that can / cannot really hold the object at its start (collision-free IK with
+    /// some grasp), among the routes' first arms.
+    pub hold_start: (Vec<String>, Vec<String>),
+    /// The same at the goal, among the routes' last arms.
+    pub hold_goal: (Vec<String>, Vec<String>),
+    /// Every leg that failed, in the order tried.
+    pub failures: Vec<LegFailure>,
+}
+
+impl std::fmt::Display for NoPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (p, q) = (&self.from, &self.to);
+        write!(
+            f,
+            "task {} ({} from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] at step {}): ",
+            self.task, self.object, p.x, p.y, p.z, q.x, q.y, q.z, self.step
+        )?;
+        if let Some(e) = &self.no_route {
+            return write!(
+                f,
+                "{e}; robots reaching the start: [{}], the goal: [{}]; components: {}",
+                self.reach_start.join(", "),
+                self.reach_goal.join(", "),
+                self.components
+                    .iter()
+                    .map(|c| format!("[{}]", c.join(", ")))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+        }
+        write!(
+            f,
+            "no route could be planned ({} routes; arms that can hold it at the start: [{}], cannot: [{}]; at the goal: [{}], cannot: [{}]): {}",
+            self.routes,
+            self.hold_start.0.join(", "),
+            self.hold_start.1.join(", "),
+            self.hold_goal.0.join(", "),
+            self.hold_goal.1.join(", "),
+            self.failures
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; ")
+        )
+    }
+}
 
 /// Options of [`plan`].
 #[derive(Debug, Clone, PartialEq)]
@@ -138,6 +212,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     let limits = chain::timing_limits(scenario, &world)?;
     let mut cx = chain::Context {
         world: &world,
+        scenario_path: scenario.path.clone(),
         arms: graph.arms.clone(),
         settings: &scenario.plan,
         config: &options.planner,
@@ -190,26 +265,25 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         let from = Point3::from(start.translation.vector);
         let to = Point3::from(task.goal.translation.vector);
         let t = Instant::now();
-        let routes = graph.graph.k_best(&from, &to, &cost, MAX_ROUTES).map_err(|e| {
-            PlanError::Infeasible(format!(
-                "task {ti} ({} from [{:.3}, {:.3}, {:.3}] to [{:.3}, {:.3}, {:.3}] at step {step}): {e}; robots reaching the start: [{}], the goal: [{}]; components: {}",
-                task.object,
-                from.x,
-                from.y,
-                from.z,
-                to.x,
-                to.y,
-                to.z,
-                graph.robots_reaching(&from).join(", "),
-                graph.robots_reaching(&to).join(", "),
-                graph
-                    .components()
-                    .iter()
-                    .map(|c| format!("[{}]", c.join(", ")))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            ))
-        })?;
+        let explain = |no_route: Option<String>| NoPlan {
+            task: ti,
+            object: task.object.clone(),
+            from,
+            to,
+            step,
+            no_route,
+            reach_start: graph.robots_reaching(&from),
+            reach_goal: graph.robots_reaching(&to),
+            components: graph.components(),
+            routes: 0,
+            hold_start: Default::default(),
+            hold_goal: Default::default(),
+            failures: Vec::new(),
+        };
+        let routes = graph
+            .graph
+            .k_best(&from, &to, &cost, MAX_ROUTES)
+            .map_err(|e| PlanError::Infeasible(Box::new(explain(Some(e.to_string())))))?;
         stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
         let mut failures = Vec::new();
         let mut planned = None;
@@ -263,22 +337,14 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
                     .map(|(r, _)| graph.arms[*r].robot.clone())
                     .collect();
                 v.sort();
-                v.join(", ")
+                v
             };
-            return Err(PlanError::Infeasible(format!(
-                "task {ti} ({}): no route could be planned ({} routes; arms that can hold it at the start: [{}], cannot: [{}]; at the goal: [{}], cannot: [{}]): {}",
-                task.object,
-                routes.len(),
-                names(&at_start, true),
-                names(&at_start, false),
-                names(&at_goal, true),
-                names(&at_goal, false),
-                failures
-                    .iter()
-                    .map(ToString::to_string)
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            )));
+            let mut why = explain(None);
+            why.routes = routes.len();
+            why.hold_start = (names(&at_start, true), names(&at_start, false));
+            why.hold_goal = (names(&at_goal, true), names(&at_goal, false));
+            why.failures = failures;
+            return Err(PlanError::Infeasible(Box::new(why)));
         };
         state = legs.end;
         steps.extend(legs.steps);
