@@ -20,13 +20,35 @@ fn planar_2r_position_manipulability_is_l1_l2_sin_q2() {
     }
 }
 
+/// The LR Mate 200iC's wrist singularity: joint 5's origin lies on joint 4's axis (both -x in
+/// link 4's frame, joint 5 at x = 0.32) and joint 6's axis is -x again 0.08 further, so at
+/// q5 = 0 the axes of joints 4 and 6 are one line. Their Jacobian columns `(ω × (p - o); ω)`
+/// are then equal (same ω, and `o6 - o4` along ω), J has rank 5 and `sqrt(det(J Jᵀ))` is 0
+/// in exact arithmetic. In floating point: forming `G = J Jᵀ` (6-term sums) and its LU
+/// determinant perturb G's zero eigenvalue by at most about `c ε ‖J‖_F²` (c = 72 is generous:
+/// 6 for the sums, 6 for the elimination, twice), and the other five eigenvalues multiply to at
+/// most `(‖J‖_F² / 5)⁵` (AM-GM), so the computed value is below
+/// `sqrt((‖J‖_F² / 5)⁵ · c ε ‖J‖_F²)` — under 1e-6 here, against 5e-3 off the singularity
+/// (the old test's "stretched" pose of the spatial arm was not singular: its smallest
+/// singular value is 0.006).
 #[test]
 fn manipulability_vanishes_at_a_singularity() {
-    let c = spatial();
-    let regular = c.manipulability(&[0.1, 0.4, 0.8, 0.2, 0.6, 0.3]).unwrap();
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/robots");
+    let c = kinematics::Chain::from_urdf_file(dir.join("lrmate200ic.urdf"), "base_link", "tool0")
+        .unwrap();
+    let regular = c.manipulability(&[0.3, -0.4, 0.5, 0.7, 0.8, -0.2]).unwrap();
     assert!(regular > 1e-3, "{regular}");
-    let stretched = c.manipulability(&[0.1, 0.0, 0.0, 0.2, 0.0, 0.3]).unwrap();
-    assert!(stretched < regular);
+    for q in [
+        [0.3, -0.4, 0.5, 0.7, 0.0, -0.2],
+        [-1.0, 0.2, -0.3, 2.0, 0.0, 1.5],
+    ] {
+        let j = c.jacobian(&q).unwrap();
+        let f2 = j.norm_squared();
+        let bound = ((f2 / 5.0).powi(5) * 72.0 * f64::EPSILON * f2).sqrt();
+        let m = c.manipulability(&q).unwrap();
+        assert!(m <= bound, "{q:?}: {m} > {bound}");
+        assert!(bound < 1e-3 * regular, "{bound}");
+    }
 }
 
 #[test]

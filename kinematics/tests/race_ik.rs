@@ -210,8 +210,13 @@ fn an_exhausted_time_budget_is_an_outcome() {
     }
 }
 
+/// First-found and closest-to-seed make the same attempts in the same order, so they succeed
+/// or fail together (a mismatch fails the test); where both succeed, closest-to-seed is no
+/// farther from the seed. Of the 36 cases (3 arms, 2 strategies, 6 targets) at least 30 must
+/// be compared, so that the comparison cannot be skipped wholesale.
 #[test]
 fn closest_to_seed_is_no_farther_than_first_found() {
+    let (mut compared, mut both_failed) = (0, 0);
     for chain in arms() {
         for strategy in [IkStrategy::Optimisation, IkStrategy::Kdl] {
             for (i, (target, seed)) in cases(&chain, 26, 6).into_iter().enumerate() {
@@ -224,25 +229,36 @@ fn closest_to_seed_is_no_farther_than_first_found() {
                     pick: IkPick::ClosestToSeed,
                     ..first.clone()
                 };
-                // Same attempts in the same order: the first-found solution is among those
-                // closest-to-seed mode compares.
-                let (Ok(a), Ok(b)) = (
+                let what = format!("{} {strategy:?} case {i}", chain.tip());
+                match (
                     chain.ik_robust(&target, &seed, &first),
                     chain.ik_robust(&target, &seed, &closest),
-                ) else {
-                    // Both fail together (the same attempts), so there is nothing to compare.
-                    continue;
-                };
-                assert!(
-                    distance(&b, &seed) <= distance(&a, &seed) + 1e-12,
-                    "{} {strategy:?} case {i}",
-                    chain.tip()
-                );
-                let (dp, dr) = pose_error(&chain.fk(&b).unwrap(), &target);
-                assert!(dp <= 1e-5 && dr <= 1e-4);
+                ) {
+                    (Ok(a), Ok(b)) => {
+                        compared += 1;
+                        assert!(distance(&b, &seed) <= distance(&a, &seed) + 1e-12, "{what}");
+                        let (dp, dr) = pose_error(&chain.fk(&b).unwrap(), &target);
+                        assert!(dp <= 1e-5 && dr <= 1e-4, "{what}: {dp} {dr}");
+                    }
+                    // The same attempts failed in both modes.
+                    (
+                        Err(KinematicsError::NoIkSolution { attempts: x }),
+                        Err(KinematicsError::NoIkSolution { attempts: y }),
+                    ) => {
+                        assert_eq!((x, y), (60, 60), "{what}");
+                        both_failed += 1;
+                    }
+                    (a, b) => panic!("{what}: first found {a:?}, closest to seed {b:?}"),
+                }
             }
         }
     }
+    eprintln!("{compared} compared, {both_failed} failed in both modes");
+    assert_eq!(compared + both_failed, 36);
+    assert!(
+        compared >= 30,
+        "{compared} compared, {both_failed} failed in both modes"
+    );
 }
 
 #[test]

@@ -30,10 +30,19 @@ fn planar_pair() -> Scene {
     s
 }
 
+/// RRTConnect with `seed`, ended by an iteration budget rather than the clock: it stops at its
+/// first solution, or after 20 000 iterations (a blocked first attempt of the prioritised
+/// planner ends there too). The time limit, 60 s, is only a safety net, so that two runs with
+/// one seed give the same result however loaded the machine is.
 fn config(seed: u64) -> PlannerConfig {
     let mut c = PlannerConfig::new("RRTConnect");
     c.seed = seed;
-    c.time_limit = 1.0;
+    c.time_limit = 60.0;
+    c.termination = motion::Termination {
+        exact_solution: true,
+        max_iterations: Some(20_000),
+        ..motion::Termination::default()
+    };
     c
 }
 
@@ -214,7 +223,6 @@ fn a_panda_reaching_over_the_table_retreats_for_the_other_ones_tool_pose() {
         UnitQuaternion::from_euler_angles(PI, 0.0, 0.0),
     );
     let mut c = config(4);
-    c.time_limit = 5.0;
     c.simplify = true;
     let out = plan_prioritised(
         &scene,
@@ -246,19 +254,18 @@ fn compare_modes_reports_both_modes_on_the_same_queries() {
         .iter()
         .map(|r| scene.configuration(r).unwrap().to_vec())
         .collect();
-    let mut c = config(0);
-    c.time_limit = 0.5;
+    let c = config(0);
     let reports = compare_modes(&scene, &["a", "b"], 3, 11, &c).unwrap();
     assert_eq!(reports.len(), 2);
     assert_eq!(reports[0].mode, Mode::Prioritised);
     assert_eq!(reports[1].mode, Mode::Centralised);
+    // Three-DOF arms in an open plane, each query ending at the first solution or after an
+    // iteration budget (not the clock): both modes solve every one of these easy queries.
     for r in &reports {
         assert_eq!((r.arms, r.queries), (2, 3));
-        assert!((0.0..=1.0).contains(&r.success_rate));
+        assert_eq!(r.success_rate, 1.0, "{reports:?}");
         assert!(r.median_ms.is_finite() && r.median_ms >= 0.0);
     }
-    // Three-DOF arms in an open plane: the centralised planner solves these.
-    assert!(reports[1].success_rate > 0.5, "{reports:?}");
     for (r, q) in ["a", "b"].iter().zip(&before) {
         assert_eq!(scene.configuration(r).unwrap(), q.as_slice());
     }
@@ -309,8 +316,7 @@ fn two_pandas_exchanging_places_both_ways_rechecked_finely() {
         }
         s
     };
-    let mut c = config(8);
-    c.time_limit = 5.0;
+    let c = config(8);
 
     let scene = at_start();
     let moves: Vec<Move> = ids
@@ -356,8 +362,7 @@ fn an_idle_arm_across_the_movers_only_way_retreats_first() {
     let goal = [-FRAC_PI_2, 0.0, 0.0];
     let scene = planar_pair();
     assert!(scene.is_valid("a", &goal).unwrap());
-    let mut c = config(3);
-    c.time_limit = 0.5;
+    let c = config(3);
     let out = plan_prioritised(
         &scene,
         &[Move::joints("a", goal)],

@@ -464,17 +464,39 @@ fn every_planner_is_constructible_and_solves_an_easy_problem() {
     );
 }
 
+/// RRT* under a path-length threshold that any path meets stops at its first solution; without
+/// the threshold it optimises until its iteration budget is spent. Both runs have the same
+/// seed and budget (20 000 iterations; the time limit, 60 s, is only a safety net), so the
+/// comparison is of work done, not of time: the threshold run checks far fewer states.
 #[test]
 fn path_length_objective_with_threshold_stops_early() {
-    let mut c = PlannerConfig::new("RRTstar");
-    c.time_limit = 10.0;
-    c.objective = Objective::PathLength {
-        cost_threshold: Some(10.0),
+    let run = |cost_threshold: Option<f64>| {
+        let mut c = PlannerConfig::new("RRTstar");
+        c.seed = 3;
+        c.time_limit = 60.0;
+        c.objective = Objective::PathLength { cost_threshold };
+        c.termination.max_iterations = Some(20_000);
+        wall_planner(&c).solve().unwrap()
     };
-    let mut p = wall_planner(&c);
-    let s = p.solve().unwrap();
-    assert!(s.outcome.is_exact());
-    assert!(s.stats.planning_time.as_secs_f64() < 10.0);
+    let early = run(Some(10.0));
+    let path = early.outcome.exact_path().expect("an exact path");
+    assert!(path.length() <= 10.0, "{}", path.length());
+    assert!(path_is_valid(path));
+    let full = run(None);
+    assert!(full.outcome.is_exact());
+    // Every iteration checks at least one state (406 256 checks in all, seen here); the early
+    // run stops at its first solution (1 113 checks).
+    assert!(
+        full.stats.state_checks >= 20_000,
+        "{}",
+        full.stats.state_checks
+    );
+    assert!(
+        10 * early.stats.state_checks < full.stats.state_checks,
+        "{} state checks with the threshold, {} without",
+        early.stats.state_checks,
+        full.stats.state_checks
+    );
 }
 
 #[test]

@@ -706,23 +706,54 @@ proptest! {
         prop_assert_eq!(fast, s.is_valid_exhaustive("panda", &q).unwrap());
         prop_assert_eq!(fast, s.colliding_pairs("panda", &q).unwrap().is_empty());
     }
+}
 
-    #[test]
-    fn a_certified_edge_is_free_at_every_state_along_it(
-        q in proptest::collection::vec(-1.0f64..1.0, 7),
-        dq in proptest::collection::vec(-0.6f64..0.6, 7),
-        specs in proptest::collection::vec(
-            (-0.8f64..0.8, -0.8f64..0.8, 0.0f64..1.2, 0.02f64..0.3, 0u8..4), 1..20),
-        margin in prop_oneof![Just(0.0), 0.0f64..0.03],
-        held in any::<bool>(),
-        tol in 0.005f64..0.1,
-    ) {
+/// Random Panda edges among random obstacles (with a margin, with a held bar): an edge the
+/// certified check accepts is free at its start and at every state of a dense discrete
+/// check; one it rejects is free (densely) up to where it says the proof ends. Both outcomes
+/// must be common — at least 16 of each in 64 cases (the seed is fixed, so the counts are
+/// the same in every run) — or the test proves nothing about the branch that is rare.
+#[test]
+fn a_certified_edge_is_free_at_every_state_along_it() {
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    use std::cell::Cell;
+    let (certified, rejected, rejected_dense_free) = (Cell::new(0), Cell::new(0), Cell::new(0));
+    let strategy = (
+        proptest::collection::vec(-1.0f64..1.0, 7),
+        proptest::collection::vec(-0.6f64..0.6, 7),
+        proptest::collection::vec(
+            (
+                -0.8f64..0.8,
+                -0.8f64..0.8,
+                0.0f64..1.2,
+                0.02f64..0.3,
+                0u8..4,
+            ),
+            1..20,
+        ),
+        prop_oneof![Just(0.0), 0.0f64..0.03],
+        any::<bool>(),
+        0.005f64..0.1,
+    );
+    let mut runner = TestRunner::new(Config {
+        cases: 64,
+        rng_seed: RngSeed::Fixed(17),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let result = runner.run(&strategy, |(q, dq, specs, margin, held, tol)| {
         let mut w = panda_world();
         random_obstacles(&mut w, &specs);
         if held {
-            let hand = panda_scene().link_pose("panda", &READY, "panda_hand").unwrap();
-            w.add_object("bar", Geometry::cuboid(0.03, 0.03, 0.2), hand * Translation3::new(0.0, 0.0, 0.1))
+            let hand = panda_scene()
+                .link_pose("panda", &READY, "panda_hand")
                 .unwrap();
+            w.add_object(
+                "bar",
+                Geometry::cuboid(0.03, 0.03, 0.2),
+                hand * Translation3::new(0.0, 0.0, 0.1),
+            )
+            .unwrap();
         }
         w.set_safety_margin(margin).unwrap();
         let mut s = w.into_scene();
@@ -731,16 +762,64 @@ proptest! {
             s.attach_object("bar", "panda", "panda_hand").unwrap();
         }
         let bounds = s.world().joint_bounds("panda").unwrap();
-        let a: Vec<f64> = q.iter().enumerate().map(|(i, t)| {
-            let (lo, hi) = (bounds.lower()[i], bounds.upper()[i]);
-            lo + (t + 1.0) / 2.0 * (hi - lo)
-        }).collect();
-        let b: Vec<f64> = a.iter().zip(&dq).enumerate().map(|(i, (x, d))| {
-            (x + d).clamp(bounds.lower()[i], bounds.upper()[i])
-        }).collect();
-        if s.check_motion_certified("panda", &a, &b, tol).unwrap() == MotionCheck::Valid {
-            prop_assert!(s.is_valid("panda", &a).unwrap());
-            prop_assert_eq!(s.check_motion("panda", &a, &b, 0.002).unwrap(), MotionCheck::Valid);
+        let a: Vec<f64> = q
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let (lo, hi) = (bounds.lower()[i], bounds.upper()[i]);
+                lo + (t + 1.0) / 2.0 * (hi - lo)
+            })
+            .collect();
+        let b: Vec<f64> = a
+            .iter()
+            .zip(&dq)
+            .enumerate()
+            .map(|(i, (x, d))| (x + d).clamp(bounds.lower()[i], bounds.upper()[i]))
+            .collect();
+        match s.check_motion_certified("panda", &a, &b, tol).unwrap() {
+            MotionCheck::Valid => {
+                certified.set(certified.get() + 1);
+                prop_assert!(s.is_valid("panda", &a).unwrap());
+                prop_assert_eq!(
+                    s.check_motion("panda", &a, &b, 0.002).unwrap(),
+                    MotionCheck::Valid
+                );
+            }
+            MotionCheck::Invalid { last_valid } => {
+                rejected.set(rejected.get() + 1);
+                prop_assert!((0.0..=1.0).contains(&last_valid), "{last_valid}");
+                // The proven part, [0, last_valid], is free at every state of a dense check
+                // (its start is free unless nothing was proven).
+                if last_valid > 0.0 {
+                    prop_assert!(s.is_valid("panda", &a).unwrap());
+                    let end: Vec<f64> = a
+                        .iter()
+                        .zip(&b)
+                        .map(|(x, y)| x + last_valid * (y - x))
+                        .collect();
+                    prop_assert_eq!(
+                        s.check_motion("panda", &a, &end, 0.002).unwrap(),
+                        MotionCheck::Valid
+                    );
+                }
+                // A rejected edge is often in collision; one a dense check finds free passes
+                // within about the tolerance of something (a conservative rejection).
+                if s.check_motion("panda", &a, &b, 0.002).unwrap() == MotionCheck::Valid
+                    && s.is_valid("panda", &a).unwrap()
+                {
+                    rejected_dense_free.set(rejected_dense_free.get() + 1);
+                }
+            }
         }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}");
     }
+    let (c, r) = (certified.get(), rejected.get());
+    eprintln!(
+        "{c} certified, {r} rejected ({} of them free at every dense state)",
+        rejected_dense_free.get()
+    );
+    assert!(c >= 16 && r >= 16, "{c} certified, {r} rejected of 64");
 }

@@ -309,14 +309,37 @@ mod tests {
 
     #[test]
     fn sphere_overlap_is_the_lens_of_the_placed_spheres() {
+        // a: shoulder 0.2 above its base, the base flipped about x at (0.1, 0, 0), so the
+        // sphere (r 0.3) is centred at (0.1, 0, -0.2); b: r 0.4 at (0.6, 0, -0.2), 0.5 away.
         let a = ReachSphere::with_center(Point3::new(0.0, 0.0, 0.2), 0.3).unwrap();
         let b = ReachSphere::new(0.4).unwrap();
-        let (pa, pb) = (
-            Isometry3::translation(0.1, 0.0, 0.0),
-            Isometry3::translation(0.5, 0.1, 0.2),
+        let pa = Isometry3::from_parts(
+            Translation3::new(0.1, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
         );
-        let o = a.overlap(&pa, &b, &pb).unwrap();
-        assert_eq!(Some(o), Overlap::of_balls(&a.world(&pa), &b.world(&pb)));
+        let pb = Isometry3::translation(0.6, 0.0, -0.2);
+        let Some(Overlap::Lens(lens)) = a.overlap(&pa, &b, &pb) else {
+            panic!("{:?}", a.overlap(&pa, &b, &pb))
+        };
+        // By hand: the circle's plane is x = (0.5² + 0.3² - 0.4²) / (2 · 0.5) = 0.18 from a's
+        // centre, radius sqrt(0.3² - 0.18²) = 0.24 (a 3-4-5 triangle); the lens is two caps
+        // of heights 0.3 - 0.18 = 0.12 and 0.4 - 0.32 = 0.08, π h² (3r - h) / 3 each:
+        // π (0.0144 · 0.78 + 0.0064 · 1.12) / 3 = 23π / 3750.
+        let c = lens.circle_center;
+        assert!((c - Point3::new(0.28, 0.0, -0.2)).norm() < 1e-12, "{c}");
+        assert!(
+            (lens.circle_radius - 0.24).abs() < 1e-12,
+            "{}",
+            lens.circle_radius
+        );
+        assert!((lens.normal.into_inner() - Vector3::x()).norm() < 1e-12);
+        let v = 23.0 * std::f64::consts::PI / 3750.0;
+        assert!(
+            (lens.volume - v).abs() < 1e-12,
+            "{} against {v}",
+            lens.volume
+        );
+        let o = Overlap::Lens(lens);
         assert!(a.contains(&pa, &o.handover_point()) && b.contains(&pb, &o.handover_point()));
     }
 

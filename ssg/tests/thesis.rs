@@ -268,3 +268,44 @@ fn no_route_reasons_name_the_arms() {
     assert!(matches!(bad, Err(RouteError::InvalidCost { .. })));
     assert!(!bad.unwrap_err().is_no_route());
 }
+
+/// Not one of the thesis's cases: the documented tie-break of the least-cost query (equal
+/// cost, fewer handovers) on a hand-built graph. Reach spheres of 1 m: arm 1 reaches the
+/// start, arm 3 the goal; route 1-2-3 (two handovers, 1.0 + 1.0) and route 1-4-5-3 (three,
+/// 0.25 + 0.25 + 1.5) both cost exactly 2.0 (every other handover costs 10). Route 1-4-5-3 is
+/// the cheaper one until the last step, so Dijkstra ordered by cost alone settles arm 5
+/// before arm 2 and reaches the goal through it first; only the tie-break picks 1-2-3.
+#[test]
+fn equal_costs_are_broken_by_fewer_handovers() {
+    let g = SharedSpaceGraph::build(
+        [
+            (1, 0.0, 0.0),
+            (2, 1.8, 0.0),
+            (3, 3.6, 0.0),
+            (4, 0.9, -1.5),
+            (5, 2.7, -1.5),
+        ]
+        .map(|(id, x, y)| Arm::reach_sphere(id, [x, y, 0.0], 1.0).unwrap()),
+        [],
+    )
+    .unwrap();
+    // Overlaps (< 2 m apart): 1-2, 2-3, 1-4, 4-5, 5-3, and 2-4, 2-5 (1.75 m).
+    assert_eq!(g.edge_count(), 7);
+    let cost = Cost::per_handover(|a, b, _| match (a.id().0, b.id().0) {
+        (1, 2) | (2, 3) => 1.0,
+        (1, 4) | (4, 5) => 0.25,
+        (5, 3) => 1.5,
+        _ => 10.0,
+    });
+    let (from, to) = (p(-0.5, 0.0), p(4.1, 0.0));
+    let best = g.least_cost(&from, &to, &cost).unwrap();
+    assert_eq!(best.arms, ids(&[1, 2, 3]));
+    assert_eq!(best.cost, 2.0);
+    assert_eq!(best.handover_count(), 2);
+    // The tied route is the second best, at the same cost.
+    let two = g.k_best(&from, &to, &cost, 2).unwrap();
+    assert_eq!(two.len(), 2);
+    assert_eq!(two[0].arms, ids(&[1, 2, 3]));
+    assert_eq!(two[1].arms, ids(&[1, 4, 5, 3]));
+    assert_eq!(two[1].cost, 2.0);
+}

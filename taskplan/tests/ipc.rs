@@ -5,7 +5,7 @@ mod common;
 use common::{fixture, load};
 use taskplan::plan::Plan;
 use taskplan::registry::{self, SearchOptions};
-use taskplan::search::{Limits, SearchOutcome, SearchStats};
+use taskplan::search::{Limits, SearchOutcome, SearchStats, plan_cost};
 use taskplan::validate::validate;
 
 #[test]
@@ -57,36 +57,51 @@ fn ipc_fixtures_plan_and_validate() {
     }
 }
 
+/// Optimal plan lengths of small IPC fixtures (unit costs), computed outside Relay by
+/// pyperplan 2.1 — its own PDDL parser and grounder — with `astar` + `lmcut` and confirmed by
+/// its blind breadth-first search (`pyperplan -s astar -H lmcut DOMAIN TASK`, `-s bfs`).
+const OPTIMA: [(&str, &str, u64); 11] = [
+    ("blocksworld", "task01.pddl", 12),
+    ("blocksworld", "task02.pddl", 18),
+    ("gripper", "task01.pddl", 11),
+    ("gripper", "task02.pddl", 23),
+    ("logistics", "task01.pddl", 13),
+    ("logistics", "task02.pddl", 19),
+    ("miconic", "task01.pddl", 7),
+    ("miconic", "task02.pddl", 12),
+    ("satellite", "task01.pddl", 7),
+    ("visitall", "task01.pddl", 8),
+    ("depots", "task01.pddl", 8),
+];
+
+/// A* with each admissible heuristic finds a valid plan of exactly the independent optimum
+/// (until now A* was only compared with A* under another heuristic).
 #[test]
-fn optimal_searches_agree_on_small_ipc_tasks() {
-    for (dom, t) in [
-        ("blocksworld", "task01.pddl"),
-        ("gripper", "task01.pddl"),
-        ("logistics", "task01.pddl"),
-        ("miconic", "task02.pddl"),
-    ] {
+fn astar_finds_the_independent_optima_of_small_ipc_tasks() {
+    for (dom, t, optimum) in OPTIMA {
         let (d, p, task) = load(&format!("{dom}/domain.pddl"), &format!("{dom}/{t}"));
-        let mut lens = Vec::new();
+        assert!(task.unit_cost, "{dom}/{t}");
         for h in ["lmcut", "hmax"] {
+            // h_max is too weak for logistics/task02 (half a minute of search).
+            if h == "hmax" && (dom, t) == ("logistics", "task02.pddl") {
+                continue;
+            }
             let mut heur = registry::heuristic(h, &task).unwrap();
-            let SearchOutcome::Solved(ops) = registry::search("astar", &SearchOptions::default())
+            let out = registry::search("astar", &SearchOptions::default())
                 .unwrap()
                 .search(
                     &task,
                     heur.as_mut(),
                     &Limits::default(),
                     &mut SearchStats::default(),
-                )
-            else {
-                panic!()
+                );
+            let SearchOutcome::Solved(ops) = out else {
+                panic!("{dom}/{t} {h}: {out:?}")
             };
-            assert!(
-                validate(&d, &p, &Plan::from_ops(&task, &ops))
-                    .unwrap()
-                    .is_valid()
-            );
-            lens.push(ops.len());
+            let v = validate(&d, &p, &Plan::from_ops(&task, &ops)).unwrap();
+            assert!(v.is_valid(), "{dom}/{t} {h}: {v}");
+            assert_eq!(plan_cost(&task, &ops), optimum, "{dom}/{t} astar + {h}");
+            assert_eq!(ops.len() as u64, optimum, "{dom}/{t} astar + {h}");
         }
-        assert_eq!(lens[0], lens[1], "{dom}/{t}");
     }
 }

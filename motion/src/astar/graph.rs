@@ -154,8 +154,13 @@ mod tests {
 
     #[test]
     fn coordinate_hash_is_fixed() {
-        // No per-process random state: the same coordinates hash the same in every run.
-        assert_eq!(hash_coords(&[1, -2, 3]), hash_coords(&[1, -2, 3]));
-        assert_ne!(hash_coords(&[1, -2, 3]), hash_coords(&[3, -2, 1]));
+        // No per-process random state: the same coordinates hash to the same value in every
+        // run and on every machine. The values were computed by hand from the definition
+        // (h = (rotl(h, 5) ^ x as u32) * 0x517cc1b727220a95 mod 2^64, from h = 0), so a
+        // change of the function, or a random seed in it, fails here.
+        assert_eq!(hash_coords(&[]), 0);
+        assert_eq!(hash_coords(&[0]), 0);
+        assert_eq!(hash_coords(&[1, -2, 3]), 0xd62f_c31a_3ade_49a2);
+        assert_eq!(hash_coords(&[3, -2, 1]), 0xfa9f_1692_ed5b_0a95);
     }
 }
