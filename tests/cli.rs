@@ -204,7 +204,44 @@ fn pddl_syntax_errors_give_file_line_and_column() {
     let o = relay(&["pddl", p.to_str().unwrap(), p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
-    assert!(e.contains("broken.pddl:"), "{e}");
+    // The file ends inside the action opened at line 3, column 3: the error is at the end of
+    // the file, line 4, column 1, and says what was expected.
+    assert!(
+        e.contains("broken.pddl:4:1: expected `)` closing the `(` at 3:3, found end of file"),
+        "{e}"
+    );
+    assert!(stdout(&o).is_empty());
+}
+
+/// Issue 17 item 9: a time limit that is not a number of seconds is bad input (exit 2); NaN
+/// panicked in `Duration::from_secs_f64` (exit 101). clap takes `-1` for a flag, so the
+/// negative one is given as `--time-limit=-1`.
+#[test]
+fn pddl_rejects_a_nan_or_negative_time_limit() {
+    for t in ["--time-limit=nan", "--time-limit=-1", "--time-limit=inf"] {
+        let o = relay(&[
+            "pddl",
+            "taskplan/tests/fixtures/gripper/domain.pddl",
+            "taskplan/tests/fixtures/gripper/task01.pddl",
+            t,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{t}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("is not a number of seconds"),
+            "{t}: {}",
+            stderr(&o)
+        );
+        assert!(stdout(&o).is_empty(), "{t}");
+    }
+}
+
+/// Issue 17 item 9: planners over a zero-dimensional space are bad input (exit 2); they were
+/// listed with exit 0.
+#[test]
+fn planners_reject_zero_dimensions() {
+    let o = relay(&["planners", "--dim", "0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--dim"), "{}", stderr(&o));
     assert!(stdout(&o).is_empty());
 }
 

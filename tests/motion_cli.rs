@@ -221,11 +221,30 @@ fn bench_motion_prints_one_json_line_per_planner() {
         assert_eq!(l["planner"], name);
         assert_eq!(l["queries"], 3);
         let rate = l["success_rate"].as_f64().unwrap();
+        // RRT* at 0.2 s may or may not find a path on a loaded machine: only the range.
         assert!((0.0..=1.0).contains(&rate));
         assert!(l["median_ms"].as_f64().unwrap() > 0.0);
         assert!(l["p95_ms"].as_f64().unwrap() >= l["median_ms"].as_f64().unwrap());
         assert!(l["checks_per_s"].as_f64().unwrap() > 0.0);
     }
+    // The shelves query is easy for RRTConnect, which stops at its first solution (a few ms
+    // here): with a time limit that is only a safety net, every query is solved.
+    let o = relay(&[
+        "bench",
+        "motion",
+        SHELVES,
+        "--planner",
+        "RRTConnect",
+        "--queries",
+        "3",
+        "--time-limit",
+        "30",
+        "--checks",
+        "100",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json(&o)["data"]["success_rate"], 1.0, "{}", stderr(&o));
     let o = relay(&["bench", "motion", "scenarios/nothing.toml"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
@@ -455,4 +474,32 @@ fn bench_rejects_zero_queries_and_wraps_the_largest_seed() {
     let v = json(&o);
     assert_eq!(v["type"], "bench_motion");
     assert_eq!(v["data"]["queries"], 2);
+    // No collision checks to time is bad input too (one was timed instead, with exit 0).
+    let o = relay(&[
+        "bench",
+        "motion",
+        SHELVES,
+        "--queries",
+        "1",
+        "--checks",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--checks"), "{}", stderr(&o));
+    // The multi-arm path wraps the largest seed as well (query i runs with seed + i).
+    let o = relay(&[
+        "bench",
+        "motion",
+        "scenarios/panda_cell4.toml",
+        "--arms",
+        "2",
+        "--queries",
+        "2",
+        "--seed",
+        "18446744073709551615",
+        "--time-limit",
+        "1",
+        "--json",
+    ]);
+    assert_mode_lines(&o, "panda_cell4", 2);
 }

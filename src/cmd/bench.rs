@@ -61,8 +61,8 @@ pub struct MotionBenchArgs {
     /// Override the time limit per query (seconds).
     #[arg(long)]
     pub time_limit: Option<f64>,
-    /// Random configurations for the collision-check throughput.
-    #[arg(long, default_value_t = 100_000)]
+    /// Random configurations for the collision-check throughput (at least 1).
+    #[arg(long, default_value_t = 100_000, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub checks: usize,
     /// Compare prioritised and centralised multi-arm planning on the scenario's first N
     /// robots (seeded random start/goal pairs; the other robots stand still) instead.
@@ -154,7 +154,7 @@ fn queries(scenario: &Scenario, scene: &Scene, seed: u64) -> anyhow::Result<Vec<
 fn checks_per_second(scene: &Scene, robot: &str, n: usize, seed: u64) -> anyhow::Result<f64> {
     let bounds = scene.world().joint_bounds(robot)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-    let states: Vec<Vec<f64>> = (0..n.max(1)).map(|_| bounds.sample(&mut rng)).collect();
+    let states: Vec<Vec<f64>> = (0..n).map(|_| bounds.sample(&mut rng)).collect();
     let t = Instant::now();
     let mut valid = 0usize;
     for q in &states {

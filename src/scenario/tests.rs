@@ -175,19 +175,55 @@ fn robot_errors_surface_at_build_time() {
     assert_eq!(e.place, "queries[0].start");
 }
 
+/// Every shipped scenario with what it holds, counted by hand from its TOML: robots,
+/// obstacles, objects, tasks, queries.
+const SHIPPED: [(&str, [usize; 5]); 11] = [
+    ("movo_tables", [2, 4, 1, 1, 2]),
+    ("panda_cage", [1, 14, 0, 0, 1]),
+    ("panda_cell4", [4, 1, 0, 0, 0]),
+    ("panda_shelves", [1, 3, 0, 0, 1]),
+    ("panda_shelves_cell", [4, 39, 0, 0, 4]),
+    ("panda_table", [1, 7, 1, 1, 6]),
+    ("planar_parallel4", [4, 0, 2, 2, 0]),
+    ("planar_regions3", [3, 0, 1, 1, 0]),
+    ("planar_ssg6", [6, 0, 1, 1, 0]),
+    ("planar_two_arms", [2, 1, 1, 1, 0]),
+    ("relay_line_hetero", [4, 5, 1, 1, 0]),
+];
+
 #[test]
 fn shipped_scenarios_load_and_build() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut n = 0;
+    let mut seen = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap_or_default();
         // `joint_boxes.toml` is a `relay joints` problem, not a scenario.
         if path.extension().is_some_and(|e| e == "toml") && text.contains("[[robots]]") {
             let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-            s.build_scene().unwrap_or_else(|e| panic!("{e}"));
-            n += 1;
+            let scene = s.build_scene().unwrap_or_else(|e| panic!("{e}"));
+            let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+            let Some((_, counts)) = SHIPPED.iter().find(|(name, _)| *name == stem) else {
+                panic!("{stem}: a shipped scenario missing from SHIPPED");
+            };
+            let got = [
+                s.robots.len(),
+                s.obstacles.len(),
+                s.objects.len(),
+                s.tasks.len(),
+                s.queries.len(),
+            ];
+            assert_eq!(
+                &got, counts,
+                "{stem}: robots, obstacles, objects, tasks, queries"
+            );
+            assert_eq!(scene.world().robot_ids().len(), counts[0], "{stem}");
+            assert_eq!(scene.world().obstacle_count(), counts[1], "{stem}");
+            assert_eq!(scene.world().object_ids().len(), counts[2], "{stem}");
+            seen.push(stem);
         }
     }
-    assert!(n >= 1, "no scenario with robots in {}", dir.display());
+    seen.sort();
+    let expected: Vec<&str> = SHIPPED.iter().map(|(name, _)| *name).collect();
+    assert_eq!(seen, expected, "the scenarios in {}", dir.display());
 }

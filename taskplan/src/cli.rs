@@ -159,6 +159,15 @@ pub fn load(
 
 /// Runs the job, writing the result to `out`.
 pub fn run(args: &PddlArgs, out: &mut impl Write) -> Result<Outcome, Error> {
+    // Checked before anything else (`Duration::from_secs_f64` panics on NaN or a negative
+    // number): callers that build `PddlArgs` themselves, as `relay pddl` does, skip `parse`.
+    if let Some(t) = args.time_limit
+        && !(t >= 0.0 && t.is_finite())
+    {
+        return Err(Error::Config(format!(
+            "--time-limit: `{t}` is not a number of seconds"
+        )));
+    }
     let t0 = Instant::now();
     let (d, p) = load(&args.domain, &args.problem)?;
     let t_parse = t0.elapsed();
