@@ -291,6 +291,27 @@ fn bench_motion_arms_prints_one_json_line_per_mode() {
         "--json",
     ]);
     assert_mode_lines(&o, "panda_cell4", 2);
+    // The MOVO's two scenario queries are easy (a few ms each for RRTConnect, which stops at
+    // its first solution; the time limit is only a net): both modes solve every one.
+    let o = relay(&[
+        "bench",
+        "motion",
+        "scenarios/movo_tables.toml",
+        "--arms",
+        "2",
+        "--queries-in",
+        "scenario",
+        "--queries",
+        "2",
+        "--time-limit",
+        "30",
+        "--json",
+    ]);
+    assert_mode_lines(&o, "movo_tables", 2);
+    for l in String::from_utf8_lossy(&o.stdout).lines() {
+        let v: serde_json::Value = serde_json::from_str(l).unwrap();
+        assert_eq!(v["data"]["success_rate"], 1.0, "{l}");
+    }
     let o = relay(&[
         "bench",
         "motion",
