@@ -524,3 +524,30 @@ fn bench_rejects_zero_queries_and_wraps_the_largest_seed() {
     ]);
     assert_mode_lines(&o, "panda_cell4", 2);
 }
+
+#[test]
+fn bad_timing_options_are_exit_2_before_anything_is_planned() {
+    // With a goal that cannot be reached in one iteration the timing options used to be
+    // checked only after a path was found, that is never.
+    for (flag, value, says) in [
+        ("--acceleration", "nan", "--acceleration"),
+        ("--acceleration", "0", "--acceleration"),
+        ("--velocity-scale", "1.5", "--velocity-scale"),
+        ("--dt", "0", "--dt"),
+        ("--default-velocity", "inf", "--default-velocity"),
+    ] {
+        let o = relay(&[
+            "motion",
+            "scenarios/panda_table.toml",
+            "--robot",
+            "panda",
+            "--to",
+            "0.0,-0.785,0.0,-2.356,0.0,1.571,0.785",
+            flag,
+            value,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{flag} {value}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{flag} {value}");
+    }
+}

@@ -84,6 +84,32 @@ fn pairs_text(scene: &Scene, robot: &str, q: &[f64]) -> String {
 
 /// Runs `relay motion`.
 pub fn run(args: &MotionArgs) -> CmdResult {
+    // The timing options are checked before anything is planned (not only when a path is
+    // found).
+    if !(args.acceleration.is_finite() && args.acceleration > 0.0) {
+        bail!(
+            "--acceleration: must be a positive number, not {}",
+            args.acceleration
+        );
+    }
+    if !(args.velocity_scale.is_finite() && args.velocity_scale > 0.0 && args.velocity_scale <= 1.0)
+    {
+        bail!(
+            "--velocity-scale: must be in (0, 1], not {}",
+            args.velocity_scale
+        );
+    }
+    if !(args.dt.is_finite() && args.dt > 0.0) {
+        bail!(
+            "--dt: must be a positive number of seconds, not {}",
+            args.dt
+        );
+    }
+    if let Some(v) = args.default_velocity
+        && !(v.is_finite() && v > 0.0)
+    {
+        bail!("--default-velocity: must be a positive number, not {v}");
+    }
     let scenario = Scenario::load(&args.scenario)?;
     let file = args.scenario.display();
     let scene = Arc::new(scenario.build_scene()?);
