@@ -27,6 +27,9 @@ pub enum Command {
     /// Plan one arm in a scenario's scene to joint values or a tool pose; prints the timed
     /// trajectory.
     Motion(cmd::motion::MotionArgs),
+    /// Where one robot can hand an object to another: verified meet points (object pose, both
+    /// arms' joints) per grasp pair, or why there are none.
+    Meetpoint(cmd::meetpoint::MeetpointArgs),
     /// Relay every task's object through a chain of arms: SSG route, meet points, motions,
     /// schedule; writes the plan file.
     Plan(cmd::plan::PlanArgs),
@@ -63,6 +66,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(args),
         Command::Motion(args) => cmd::motion::run(args),
         Command::Plan(args) => cmd::plan::run(args),
+        Command::Meetpoint(args) => cmd::meetpoint::run(args),
         Command::Ssg(args) => cmd::ssg::run(args),
         Command::Validate(args) => cmd::validate::run(args),
     };

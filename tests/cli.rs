@@ -249,7 +249,7 @@ fn planners_reject_zero_dimensions() {
 /// `type` (a snake_case word) and `data` (an object), whichever crate writes it.
 #[test]
 fn every_json_line_of_every_command_is_one_type_data_envelope() {
-    let runs: [&[&str]; 6] = [
+    let runs: [&[&str]; 9] = [
         &["planners", "--json"],
         &["joints", "scenarios/joint_boxes.toml", "--json"],
         &[
@@ -276,6 +276,26 @@ fn every_json_line_of_every_command_is_one_type_data_envelope() {
             "--json",
         ],
         &["ssg", "scenarios/planar_two_arms.toml", "--json"],
+        &["plan", "scenarios/panda_table.toml", "--json"],
+        &[
+            "bench",
+            "plan",
+            "scenarios/panda_table.toml",
+            "--runs",
+            "1",
+            "--json",
+        ],
+        &[
+            "meetpoint",
+            "scenarios/movo_tables.toml",
+            "--object",
+            "can",
+            "--from",
+            "left",
+            "--to",
+            "right",
+            "--json",
+        ],
     ];
     let mut kinds = std::collections::BTreeSet::new();
     for args in runs {
@@ -299,8 +319,17 @@ fn every_json_line_of_every_command_is_one_type_data_envelope() {
             kinds.insert(kind.to_owned());
         }
     }
-    // One kind per command at least: planner, motion, bench_motion, task_plan, ssg.
-    for k in ["planner", "motion", "bench_motion", "task_plan", "ssg"] {
+    // One kind per command at least.
+    for k in [
+        "planner",
+        "motion",
+        "bench_motion",
+        "task_plan",
+        "ssg",
+        "plan",
+        "bench_plan",
+        "meet_points",
+    ] {
         assert!(kinds.contains(k), "{k} missing from {kinds:?}");
     }
 }

@@ -332,3 +332,80 @@ fn the_largest_seed_wraps_round() {
     let o = relay(&["plan", PAIR, "--seed", "18446744073709551615"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn relay_meetpoint_gives_fk_verified_handovers_or_says_why_not() {
+    let o = relay(&[
+        "meetpoint",
+        "scenarios/movo_tables.toml",
+        "--object",
+        "can",
+        "--from",
+        "left",
+        "--to",
+        "right",
+        "--k",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["type"], "meet_points");
+    let s = Scenario::load(repo("scenarios/movo_tables.toml")).unwrap();
+    let grasp = |id: &str| {
+        s.objects[0]
+            .grasps
+            .iter()
+            .find(|(n, _)| n == id)
+            .map(|(_, p)| *p)
+            .unwrap()
+    };
+    let mps = v["data"]["meet_points"].as_array().unwrap();
+    assert_eq!(mps.len(), 2);
+    for m in mps {
+        let object = pose(&m["object_pose"]);
+        for (arm, q, g) in [
+            ("left", "q_from", "grasp_from"),
+            ("right", "q_to", "grasp_to"),
+        ] {
+            let q: Vec<f64> = serde_json::from_value(m[q].clone()).unwrap();
+            let implied = tool_pose(&s, arm, &q) * grasp(m[g].as_str().unwrap()).inverse();
+            let d = (implied.translation.vector - object.translation.vector).norm();
+            assert!(d < 1e-4, "{arm}: {d} m");
+            let a = implied.rotation.angle_to(&object.rotation);
+            assert!(a < 1e-3, "{arm}: {a} rad");
+        }
+    }
+    let [a, b] = [&mps[0], &mps[1]].map(|m| pose(&m["object_pose"]).translation.vector);
+    assert!((a - b).norm() >= 0.05 - 1e-9, "two distinct meet points");
+    // Arms whose workspaces do not overlap: exit 1 with the reason.
+    let o = relay(&[
+        "meetpoint",
+        "scenarios/planar_ssg6.toml",
+        "--object",
+        "o",
+        "--from",
+        "r1",
+        "--to",
+        "r5",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).contains("do not overlap"), "{}", stdout(&o));
+    // Bad input names the flag.
+    let o = relay(&[
+        "meetpoint",
+        "scenarios/movo_tables.toml",
+        "--object",
+        "mug",
+        "--from",
+        "left",
+        "--to",
+        "right",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--object: no object 'mug'"),
+        "{}",
+        stderr(&o)
+    );
+}

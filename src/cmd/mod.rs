@@ -2,6 +2,7 @@
 pub mod bench;
 pub mod bench_plan;
 pub mod joints;
+pub mod meetpoint;
 pub mod motion;
 pub mod pddl;
 pub mod plan;

@@ -737,6 +737,18 @@ fn meet_points_of(
     g_taker: &Grasp,
     k: usize,
 ) -> Result<Vec<meetpoint::MeetPoint>, PlanError> {
+    Ok(meet_points_explained(b, giver, taker, g_giver, g_taker, k)?.0)
+}
+
+/// [`meet_points_of`] with the search's explanation (empty when some were found).
+fn meet_points_explained(
+    b: &mut Builder<'_, '_>,
+    giver: usize,
+    taker: usize,
+    g_giver: &Grasp,
+    g_taker: &Grasp,
+    k: usize,
+) -> Result<(Vec<meetpoint::MeetPoint>, String), PlanError> {
     let began = std::time::Instant::now();
     let world = b.cx.touch_world(taker, b.object)?;
     let (gid, tid) = (b.cx.robot(giver), b.cx.robot(taker));
@@ -792,7 +804,12 @@ fn meet_points_of(
     if out.is_none() {
         tracing::info!(giver = %gid, taker = %tid, "no meet point: {}", out.explanation);
     }
-    Ok(out.meet_points)
+    let why = if out.is_none() {
+        out.explanation.to_string()
+    } else {
+        String::new()
+    };
+    Ok((out.meet_points, why))
 }
 
 /// One handover: the giver carries the object to the meet point, the taker comes to its
@@ -894,6 +911,50 @@ fn handover(
         return Ok(Err(f));
     }
     Ok(Ok(attach))
+}
+
+/// The meet points of one handover in `state`: `giver` holding `object` with `g_giver`, the
+/// taker taking it with `g_taker`, up to `k`, best first, each verified (FK, limits,
+/// clearance in the motion scene), or the search's explanation when there is none.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn handover_meet_points(
+    cx: &mut Context<'_>,
+    state: &State,
+    object: usize,
+    giver: usize,
+    taker: usize,
+    g_giver: &Grasp,
+    g_taker: &Grasp,
+    k: usize,
+) -> Result<(Vec<meetpoint::MeetPoint>, String), PlanError> {
+    let object_id = cx
+        .world
+        .object_ids()
+        .nth(object)
+        .unwrap_or_default()
+        .to_owned();
+    let mut b = Builder {
+        cx,
+        task: 0,
+        object,
+        object_id,
+        state: state.clone(),
+        steps: Vec::new(),
+        offset: 0,
+    };
+    meet_points_explained(&mut b, giver, taker, g_giver, g_taker, k)
+}
+
+/// The object's grasps with the facing relation's grasp for a single one (see
+/// [`grasp_options`]).
+pub(crate) fn grasps_of(cx: &Context<'_>, object: usize) -> Result<Vec<Grasp>, PlanError> {
+    let id = cx
+        .world
+        .object_ids()
+        .nth(object)
+        .unwrap_or_default()
+        .to_owned();
+    grasp_options(cx.world.grasps(&id)?, cx.settings.handover_gap)
 }
 
 /// Timing limits per robot (scenario order).

@@ -399,6 +399,139 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     })
 }
 
+/// One meet point of `relay meetpoint`: the grasps, the object's pose, both arms' joints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandoverPoint {
+    /// The giver's grasp id.
+    pub grasp_from: String,
+    /// The taker's grasp id.
+    pub grasp_to: String,
+    /// The verified meet point (object pose, joints, tool poses, residuals, manipulability,
+    /// clearance, cost).
+    pub meet_point: meetpoint::MeetPoint,
+}
+
+/// The meet points where robot `from` can hand object `object` to robot `to` in the
+/// scenario's initial state (the other arms where they start): for every pair of distinct
+/// grasps (hands facing first, or only `grasps` when given), up to `k` verified meet points
+/// (`meetpoint::k_best`, the motion scene as the clearance check). Returns those found and,
+/// per grasp pair without any, the search's explanation.
+pub fn meet_points(
+    scenario: &Scenario,
+    object: &str,
+    from: &str,
+    to: &str,
+    grasps: Option<(&str, &str)>,
+    k: usize,
+    seed: u64,
+) -> Result<(Vec<HandoverPoint>, Vec<String>), PlanError> {
+    let bad = |place: &str, message: String| {
+        PlanError::Scenario(ScenarioError {
+            file: scenario.path.clone(),
+            place: place.into(),
+            message,
+        })
+    };
+    if k == 0 {
+        return Err(bad(
+            "--k",
+            "at least one meet point must be asked for".into(),
+        ));
+    }
+    let world = Arc::new(scenario.build_world()?);
+    let state = scenario.initial_state(&world)?;
+    let o = world
+        .object_ids()
+        .position(|x| x == object)
+        .ok_or_else(|| bad("--object", format!("no object '{object}' in the scenario")))?;
+    let robot = |place: &str, id: &str| {
+        world
+            .robot_ids()
+            .position(|x| x == id)
+            .ok_or_else(|| bad(place, format!("no robot '{id}' in the scenario")))
+    };
+    let (giver, taker) = (robot("--from", from)?, robot("--to", to)?);
+    if giver == taker {
+        return Err(bad(
+            "--to",
+            "the giver and the taker must be two robots".into(),
+        ));
+    }
+    let reaches = Reaches::estimate(scenario, &world)?;
+    let graph = ScenarioGraph::build(scenario, &world, &reaches, 0)?;
+    let limits = chain::timing_limits(scenario, &world)?;
+    let planner = scenario.planner.clone();
+    let mut cx = chain::Context {
+        world: &world,
+        scenario_path: scenario.path.clone(),
+        arms: graph.arms.clone(),
+        settings: &scenario.plan,
+        config: &planner,
+        limits: &limits,
+        seed,
+        touch_worlds: HashMap::new(),
+        motion_s: 0.0,
+        meetpoint_s: 0.0,
+        calls: 0,
+    };
+    let options = chain::grasps_of(&cx, o)?;
+    if options.is_empty() {
+        return Err(bad("objects", format!("object '{object}' has no grasps")));
+    }
+    let find = |id: &str| {
+        options.iter().find(|g| g.id == id).cloned().ok_or_else(|| {
+            bad(
+                "--grasps",
+                format!(
+                    "object '{object}' has no grasp '{id}' (grasps: {})",
+                    options
+                        .iter()
+                        .map(|g| g.id.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })
+    };
+    let pairs: Vec<(chain::Grasp, chain::Grasp)> = match grasps {
+        Some((a, b)) => vec![(find(a)?, find(b)?)],
+        None => {
+            let axis = |g: &chain::Grasp| g.pose.rotation * nalgebra::Vector3::z();
+            let mut v: Vec<(chain::Grasp, chain::Grasp)> = Vec::new();
+            for a in &options {
+                for b in options.iter().filter(|b| b.id != a.id) {
+                    v.push((a.clone(), b.clone()));
+                }
+            }
+            v.sort_by(|x, y| {
+                axis(&x.0)
+                    .dot(&axis(&x.1))
+                    .total_cmp(&axis(&y.0).dot(&axis(&y.1)))
+            });
+            v
+        }
+    };
+    let mut found = Vec::new();
+    let mut why = Vec::new();
+    for (a, b) in pairs {
+        let (mps, explanation) =
+            chain::handover_meet_points(&mut cx, &state, o, giver, taker, &a, &b, k)?;
+        if mps.is_empty() {
+            why.push(format!("grasps '{}' / '{}': {explanation}", a.id, b.id));
+        }
+        found.extend(mps.into_iter().map(|m| HandoverPoint {
+            grasp_from: a.id.clone(),
+            grasp_to: b.id.clone(),
+            meet_point: m,
+        }));
+        if grasps.is_none() && found.len() >= k {
+            break;
+        }
+    }
+    found.truncate(k);
+    Ok((found, why))
+}
+
 /// Places the steps on the clock and writes the plan file's records.
 #[allow(clippy::too_many_arguments)]
 fn schedule_and_assemble(
