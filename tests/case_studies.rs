@@ -27,12 +27,7 @@ fn with_tasks() -> Vec<String> {
 
 /// The `# route: a -> b` header lines, in order.
 fn promised(path: &str) -> Vec<Vec<String>> {
-    std::fs::read_to_string(repo(path))
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix('#')?.trim().strip_prefix("route:"))
-        .map(|r| r.split("->").map(|s| s.trim().to_owned()).collect())
-        .collect()
+    promised_routes(&std::fs::read_to_string(repo(path)).unwrap())
 }
 
 fn plan_and_validate(path: &str, test: &str) -> Value {

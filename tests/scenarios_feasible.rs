@@ -9,6 +9,9 @@
 //! object with one grasp and the taker takes it with another, both arms and the held object
 //! free of everything. The grasps chain: the arm that takes with a grasp gives (or places)
 //! with it. Iterates `scenarios/`, so a new scenario is covered without editing this file.
+mod common;
+
+use common::promised_routes;
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -40,14 +43,6 @@ fn scenario_files() -> Vec<PathBuf> {
         .collect();
     v.sort();
     v
-}
-
-/// The `# route: a -> b -> c` lines of a scenario's text, in order.
-fn promised_routes(text: &str) -> Vec<Vec<String>> {
-    text.lines()
-        .filter_map(|l| l.trim().strip_prefix('#')?.trim().strip_prefix("route:"))
-        .map(|r| r.split("->").map(|s| s.trim().to_owned()).collect())
-        .collect()
 }
 
 fn ik_options(seed: u64) -> RobustIkOptions {

@@ -233,6 +233,28 @@ impl Builder<'_, '_> {
         self.offset + self.steps.len() - 1
     }
 
+    /// A joint vector of arm `r` reaching `tool_pose` that is valid in `scene` (IK seeded at
+    /// `seed`, then at random), or the leg's failure: no collision-free IK solution `where_`.
+    fn ik_in(
+        &mut self,
+        r: usize,
+        tool_pose: &Isometry3<f64>,
+        seed: &[f64],
+        scene: &Scene,
+        leg: impl Into<String>,
+        where_: &str,
+    ) -> LegResult<Vec<f64>> {
+        let robot = self.cx.robot(r);
+        let found = self.cx.ik(r, tool_pose, &[seed.to_vec()], &|q| {
+            scene.is_valid(&robot, q).unwrap_or(false)
+        })?;
+        Ok(found.ok_or_else(|| LegFailure {
+            arm: robot,
+            leg: leg.into(),
+            why: format!("no collision-free IK solution {where_}"),
+        }))
+    }
+
     /// A planned motion of arm `r` to `goal` (prioritised: other arms in the way retreat).
     fn planned(
         &mut self,
@@ -526,31 +548,16 @@ fn legs(
     let grasp_tool = object_pose * grasps[0].pose;
     let here = b.q(first)?;
     let touch = b.touch_scene(first)?;
-    let robot = b.cx.robot(first);
-    let q_pick =
-        b.cx.ik(first, &grasp_tool, std::slice::from_ref(&here), &|q| {
-            touch.is_valid(&robot, q).unwrap_or(false)
-        })?;
-    let Some(q_pick) = q_pick else {
-        return Ok(Err(LegFailure {
-            arm: robot,
-            leg: format!("pick (grasp '{}')", grasps[0].id),
-            why: "no collision-free IK solution at the grasp".into(),
-        }));
+    let leg = format!("pick (grasp '{}')", grasps[0].id);
+    let q_pick = match b.ik_in(first, &grasp_tool, &here, &touch, leg, "at the grasp")? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
     };
     let scene = b.scene()?;
-    let q_pre = b.cx.ik(
-        first,
-        &backed_off(&grasp_tool, approach),
-        std::slice::from_ref(&q_pick),
-        &|q| scene.is_valid(&robot, q).unwrap_or(false),
-    )?;
-    let Some(q_pre) = q_pre else {
-        return Ok(Err(LegFailure {
-            arm: robot,
-            leg: "pick".into(),
-            why: "no collision-free IK solution at the pre-grasp".into(),
-        }));
+    let pre = backed_off(&grasp_tool, approach);
+    let q_pre = match b.ik_in(first, &pre, &q_pick, &scene, "pick", "at the pre-grasp")? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
     };
     if let Err(f) = b.planned(
         first,
@@ -670,34 +677,25 @@ fn legs(
     // 3. Last arm: place.
     let last = *chain.last().expect("a chain has an arm");
     let g = &grasps[chain.len() - 1];
-    let robot = b.cx.robot(last);
     let place_tool = goal * g.pose;
     let here = b.q(last)?;
     // The object is held: its pose follows the arm, so validity is checked with it attached.
     let scene = b.scene()?;
-    let q_place =
-        b.cx.ik(last, &place_tool, std::slice::from_ref(&here), &|q| {
-            scene.is_valid(&robot, q).unwrap_or(false)
-        })?;
-    let Some(q_place) = q_place else {
-        return Ok(Err(LegFailure {
-            arm: robot,
-            leg: "place".into(),
-            why: "no collision-free IK solution placing the object at its goal".into(),
-        }));
-    };
-    let q_preplace = b.cx.ik(
+    let q_place = match b.ik_in(
         last,
-        &backed_off(&place_tool, approach),
-        std::slice::from_ref(&q_place),
-        &|q| scene.is_valid(&robot, q).unwrap_or(false),
-    )?;
-    let Some(q_preplace) = q_preplace else {
-        return Ok(Err(LegFailure {
-            arm: robot,
-            leg: "place".into(),
-            why: "no collision-free IK solution above the goal".into(),
-        }));
+        &place_tool,
+        &here,
+        &scene,
+        "place",
+        "placing the object at its goal",
+    )? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
+    };
+    let above = backed_off(&place_tool, approach);
+    let q_preplace = match b.ik_in(last, &above, &q_place, &scene, "place", "above the goal")? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
     };
     if let Err(f) = b.planned(
         last,
@@ -824,7 +822,6 @@ fn handover(
     mp: &meetpoint::MeetPoint,
 ) -> LegResult<usize> {
     let approach = b.cx.settings.approach;
-    let (gid, tid) = (b.cx.robot(giver), b.cx.robot(taker));
     // Giver: carry to the meet point.
     let arrive = match b.planned(
         giver,
@@ -840,18 +837,11 @@ fn handover(
     // Taker: to its pre-grasp at the meet point (the giver stays: no retreats).
     let taker_tool = mp.object * g_taker.pose;
     let scene = b.scene()?;
-    let q_pre = b.cx.ik(
-        taker,
-        &backed_off(&taker_tool, approach),
-        std::slice::from_ref(&mp.q_taker),
-        &|q| scene.is_valid(&tid, q).unwrap_or(false),
-    )?;
-    let Some(q_pre) = q_pre else {
-        return Ok(Err(LegFailure {
-            arm: tid,
-            leg: "handover".into(),
-            why: "no collision-free IK solution before the meet point".into(),
-        }));
+    let pre = backed_off(&taker_tool, approach);
+    let before = "before the meet point";
+    let q_pre = match b.ik_in(taker, &pre, &mp.q_taker, &scene, "handover", before)? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
     };
     if let Err(f) = b.planned(
         taker,
@@ -887,18 +877,11 @@ fn handover(
     // gets a retreat from the prioritised planner).
     let giver_tool = mp.object * g_giver.pose;
     let scene = b.touch_scene(giver)?;
-    let q_back = b.cx.ik(
-        giver,
-        &backed_off(&giver_tool, approach),
-        std::slice::from_ref(&mp.q_giver),
-        &|q| scene.is_valid(&gid, q).unwrap_or(false),
-    )?;
-    let Some(q_back) = q_back else {
-        return Ok(Err(LegFailure {
-            arm: gid,
-            leg: "retreat".into(),
-            why: "no collision-free IK solution backing off the meet point".into(),
-        }));
+    let back = backed_off(&giver_tool, approach);
+    let off = "backing off the meet point";
+    let q_back = match b.ik_in(giver, &back, &mp.q_giver, &scene, "retreat", off)? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
     };
     if let Err(f) = b.straight(
         giver,

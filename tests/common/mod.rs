@@ -42,3 +42,12 @@ pub fn temp_file(name: &str, text: &str) -> PathBuf {
     std::fs::write(&path, text).unwrap();
     path
 }
+
+/// The `# route: a -> b -> c` header lines of a scenario's text, in order: the chain of arms
+/// each task must go through.
+pub fn promised_routes(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix('#')?.trim().strip_prefix("route:"))
+        .map(|r| r.split("->").map(|s| s.trim().to_owned()).collect())
+        .collect()
+}
