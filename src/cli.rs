@@ -38,6 +38,9 @@ pub enum Command {
     Ssg(cmd::ssg::SsgArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
+    /// Plan the scenario's PDDL problem and dispatch it through a kinematic simulation: events
+    /// happen, failed actions are repaired by an arm relay; `--json` report.
+    Run(cmd::run::RunArgs),
     /// Replay a plan file with every arm moving at once and check it: collisions, joint and
     /// velocity limits, grasps, objects at their goals (exit 1 on the first violation).
     Validate(cmd::validate::ValidateArgs),
@@ -69,6 +72,7 @@ pub fn main() -> ExitCode {
         Command::Meetpoint(args) => cmd::meetpoint::run(args),
         Command::Ssg(args) => cmd::ssg::run(args),
         Command::Validate(args) => cmd::validate::run(args),
+        Command::Run(args) => cmd::run::run(args),
     };
     match result {
         Ok(code) => code,

@@ -115,13 +115,36 @@ impl ScenarioGraph {
         reaches: &Reaches,
         step: usize,
     ) -> Result<ScenarioGraph, ScenarioError> {
+        Self::build_with(scenario, world, reaches, step, &|id| {
+            world.base_pose_at(id, step)
+        })
+    }
+
+    /// The graph with every base where `state` has it (a base moved by a scripted event).
+    pub fn build_in(
+        scenario: &Scenario,
+        world: &Arc<World>,
+        reaches: &Reaches,
+        state: &motion::scene::State,
+    ) -> Result<ScenarioGraph, ScenarioError> {
+        Self::build_with(scenario, world, reaches, 0, &|id| {
+            state.base_pose(world, id)
+        })
+    }
+
+    fn build_with(
+        scenario: &Scenario,
+        world: &Arc<World>,
+        reaches: &Reaches,
+        step: usize,
+        base_of: &dyn Fn(&str) -> Result<Isometry3<f64>, motion::scene::SceneError>,
+    ) -> Result<ScenarioGraph, ScenarioError> {
+        let _ = world;
         let mut arms = Vec::with_capacity(scenario.robots.len());
         let mut nodes = Vec::with_capacity(scenario.robots.len());
         for (i, r) in scenario.robots.iter().enumerate() {
             let place = format!("robots[{i}]");
-            let base = world
-                .base_pose_at(&r.id, step)
-                .map_err(|e| err(scenario, &place, e))?;
+            let base = base_of(&r.id).map_err(|e| err(scenario, &place, e))?;
             let (c, radius) = reaches.local[i];
             let ws = ReachSphere::with_center(c, radius).map_err(|e| err(scenario, &place, e))?;
             let id = ArmId(i as u32);

@@ -219,8 +219,27 @@ pub struct BaseMove {
     pub t: f64,
     /// The scenario's step (`robots[i].base_steps`).
     pub step: usize,
-    /// Every robot's base pose from then on.
+    /// The scenario's scripted event (`events[k]`, a `move_base`) that moved them, if one
+    /// did (`relay run`); then the bases it names are at its pose, the others stay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub event: Option<usize>,
+    /// Every robot's base pose from then on (for an event, the bases it moves).
     pub bases: Vec<RobotBase>,
+}
+
+/// An object moved by a scripted event of the scenario (`events[k]`, a `move_object`: someone
+/// else moved it), at an instant when no arm holds it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectMove {
+    /// When.
+    pub t: f64,
+    /// The object.
+    pub object: String,
+    /// Its pose from then on.
+    pub pose: PoseJson,
+    /// The scenario's event.
+    pub event: usize,
 }
 
 /// Planning time per stage (milliseconds).
@@ -261,6 +280,9 @@ pub struct PlanFile {
     /// the scenario puts it at step 0).
     #[serde(default)]
     pub base_moves: Vec<BaseMove>,
+    /// Objects moved by scripted events, sorted by time (`relay run`; empty for `relay plan`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub object_moves: Vec<ObjectMove>,
     /// When the last motion or wait ends.
     pub makespan: f64,
     /// Wall-clock planning time (s).

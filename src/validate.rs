@@ -36,8 +36,10 @@
 //!
 //! Bad input — a plan for another scenario, unknown robots, objects or grasps, joint vectors
 //! of the wrong length, non-finite numbers, malformed poses — is a [`ValidateError`], not a
-//! violation. Mobile bases stand at their step-0 pose and the scenario's scripted events are
-//! not replayed.
+//! violation. Mobile bases stand at their step-0 pose until a base move of the plan (at a
+//! `base_steps` step or a scripted `move_base` event of the scenario, whose pose it must
+//! match); an object moved by a scripted `move_object` event (`object_moves`) must match the
+//! event and be resting then (`base`, `grasp`).
 use std::collections::{BTreeSet, HashMap};
 use std::fmt;
 use std::sync::Arc;
@@ -48,7 +50,7 @@ use nalgebra::Isometry3;
 use serde::Serialize;
 
 use crate::planfile::{GraspAction, MotionEntry, MotionKindJson, PlanFile, PoseJson};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{EventAction, Scenario, ScenarioError};
 
 /// Default time step of the replay (seconds).
 pub const DEFAULT_DT: f64 = 0.005;
@@ -515,15 +517,32 @@ pub fn validate(
         for (k, b) in m.bases.iter().enumerate() {
             let r = robot(&|| format!("base_moves[{i}].bases[{k}].id"), &b.id)?;
             let p = pose(format!("base_moves[{i}].bases[{k}].pose"), &b.pose)?;
-            let want = world.base_pose_at(&b.id, m.step)?;
+            let want = match m.event {
+                None => world.base_pose_at(&b.id, m.step)?,
+                Some(k) => match scenario.events.get(k).map(|e| &e.action) {
+                    Some(EventAction::MoveBase { robots, pose }) if robots.contains(&b.id) => *pose,
+                    _ => {
+                        violations.push(Violation {
+                            t: m.t,
+                            kind: ViolationKind::Base,
+                            what: format!(
+                                "base move {i}: the scenario's events[{k}] does not move robot '{}'",
+                                b.id
+                            ),
+                            bodies: vec![b.id.clone()],
+                        });
+                        p
+                    }
+                },
+            };
             let (d, a) = pose_gap(&want, &p);
             if d > GRASP_TOL || a > GRASP_TOL {
                 violations.push(Violation {
                     t: m.t,
                     kind: ViolationKind::Base,
                     what: format!(
-                        "base move {i}: robot '{}' is not where the scenario puts its base at step {} ({d:.3e} m, {a:.3e} rad off)",
-                        b.id, m.step
+                        "base move {i}: robot '{}' is not where the scenario puts its base {} ({d:.3e} m, {a:.3e} rad off)",
+                        b.id, m.event.map_or(format!("at step {}", m.step), |k| format!("in events[{k}]"))
                     ),
                     bodies: vec![b.id.clone()],
                 });
@@ -548,6 +567,39 @@ pub fn validate(
         base_moves.push((m.t, bases));
     }
     base_moves.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut object_moves: Vec<(f64, usize, Isometry3<f64>)> = Vec::new();
+    for (i, m) in plan.object_moves.iter().enumerate() {
+        finite(|| format!("object_moves[{i}].t"), m.t)?;
+        let o = object(&|| format!("object_moves[{i}].object"), &m.object)?;
+        let p = pose(format!("object_moves[{i}].pose"), &m.pose)?;
+        match scenario.events.get(m.event).map(|e| &e.action) {
+            Some(EventAction::MoveObject { object, pose }) if *object == m.object => {
+                let (d, a) = pose_gap(pose, &p);
+                if d > GRASP_TOL || a > GRASP_TOL {
+                    violations.push(Violation {
+                        t: m.t,
+                        kind: ViolationKind::Base,
+                        what: format!(
+                            "object move {i}: object {} is not where events[{}] puts it ({d:.3e} m, {a:.3e} rad off)",
+                            m.object, m.event
+                        ),
+                        bodies: vec![format!("object {}", m.object)],
+                    });
+                }
+            }
+            _ => violations.push(Violation {
+                t: m.t,
+                kind: ViolationKind::Base,
+                what: format!(
+                    "object move {i}: the scenario's events[{}] does not move object {}",
+                    m.event, m.object
+                ),
+                bodies: vec![format!("object {}", m.object)],
+            }),
+        }
+        object_moves.push((m.t, o, p));
+    }
+    object_moves.sort_by(|a, b| a.0.total_cmp(&b.0));
 
     // ----- rules that need no replay -----
     if plan.makespan < 0.0 {
@@ -616,9 +668,11 @@ pub fn validate(
         .collect();
     let mut instants = instants(plan, &events, options.dt)?;
     instants.extend(base_moves.iter().map(|m| m.0).filter(|t| t.is_finite()));
+    instants.extend(object_moves.iter().map(|m| m.0));
     instants.sort_by(f64::total_cmp);
     instants.dedup_by(|b, a| *b - *a <= TIME_TOL);
     let mut next_move = 0;
+    let mut next_object_move = 0;
     let mut replay = Replay {
         world: Arc::clone(&world),
         fk: Scene::new(Arc::clone(&world), initial.clone())?,
@@ -645,6 +699,13 @@ pub fn validate(
             next_move += 1;
             // The arms stood still while the bases moved: no subdivision across the move.
             prev = None;
+        }
+        while next_object_move < object_moves.len()
+            && object_moves[next_object_move].0 <= t + TIME_TOL
+        {
+            let (tm, o, p) = object_moves[next_object_move];
+            replay.move_object(tm, o, p)?;
+            next_object_move += 1;
         }
         if let Some((t0, q0)) = &prev {
             let moved = q0
@@ -1125,6 +1186,30 @@ impl Replay<'_> {
             self.state
                 .set_base_pose(&self.world, self.arms[*r].id, *p)?;
         }
+        self.fk.set_state(self.state.clone())?;
+        self.version += 1;
+        Ok(())
+    }
+
+    /// Object `o` moved to `pose` at `t` by someone else: it must be resting then.
+    fn move_object(&mut self, t: f64, o: usize, pose: Isometry3<f64>) -> Result<(), ValidateError> {
+        if let Some(&(r, _)) = self.holders[o].first() {
+            self.violations.push(Violation {
+                t,
+                kind: ViolationKind::Grasp,
+                what: format!(
+                    "object {} is moved by a scripted event while {} holds it",
+                    self.objects[o], self.arms[r].id
+                ),
+                bodies: vec![
+                    format!("object {}", self.objects[o]),
+                    self.arms[r].id.to_owned(),
+                ],
+            });
+            return Ok(());
+        }
+        self.state
+            .set_object_pose(&self.world, self.objects[o], pose)?;
         self.fk.set_state(self.state.clone())?;
         self.version += 1;
         Ok(())

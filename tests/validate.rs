@@ -210,6 +210,7 @@ impl Builder {
             motions: self.motions,
             grasp_events: self.events,
             base_moves: Vec::new(),
+            object_moves: Vec::new(),
             makespan,
             planning_time_s: 0.0,
             stages: Stages::default(),

@@ -69,6 +69,18 @@ pub(crate) struct TaskLegs {
     pub steps: Vec<Step>,
     pub meet_points: Vec<ChosenMeetPoint>,
     pub end: State,
+    /// The grasp the last arm holds the object with ([`Finish::Hold`]).
+    pub held: Option<Grasp>,
+}
+
+/// How the object leaves a chain.
+#[derive(Debug, Clone)]
+pub(crate) enum Finish {
+    /// The last arm puts it at this pose and backs off.
+    Place(Isometry3<f64>),
+    /// The last arm keeps it; it should be able to hold it at this pose later, if given
+    /// (its grasp is chosen so).
+    Hold(Option<Isometry3<f64>>),
 }
 
 fn id(world: &World, r: usize) -> String {
@@ -76,7 +88,7 @@ fn id(world: &World, r: usize) -> String {
 }
 
 impl Context<'_> {
-    fn robot(&self, r: usize) -> String {
+    pub(crate) fn robot(&self, r: usize) -> String {
         id(self.world, r)
     }
 
@@ -480,12 +492,16 @@ pub(crate) fn can_hold_at(
 /// Plans task `task` (object `object`, goal `goal`) through `chain` from `state`: every
 /// grasp assignment in turn, and at each handover the meet points in order, until one set of
 /// legs is complete. Steps are numbered from `offset`.
+///
+/// `held`: the first arm already holds the object with this grasp (no pick). `finish`: the
+/// last arm places it, or keeps it.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plan_task(
     cx: &mut Context<'_>,
     task: usize,
     object: usize,
-    goal: &Isometry3<f64>,
+    held: Option<&Grasp>,
+    finish: &Finish,
     chain: &[usize],
     state: &State,
     offset: usize,
@@ -506,7 +522,26 @@ pub(crate) fn plan_task(
         }));
     }
     let options = grasp_options(&grasps, cx.settings.handover_gap)?;
-    for first in 0..grasps.len() {
+    // The first arm's grasps: the one it holds with, or every grasp of the object — for a
+    // single arm that keeps the object, first those it can later hold it at `then` with.
+    let firsts: Vec<Grasp> = match (held, finish) {
+        (Some(g), _) => vec![g.clone()],
+        (None, Finish::Hold(Some(then))) if chain.len() == 1 => {
+            let mut good = Vec::new();
+            let mut rest = Vec::new();
+            for g in options.iter().take(grasps.len()) {
+                if can_hold_at(cx, state, chain[0], object, then, Some(g))? {
+                    good.push(g.clone());
+                } else {
+                    rest.push(g.clone());
+                }
+            }
+            good.extend(rest);
+            good
+        }
+        (None, _) => options.iter().take(grasps.len()).cloned().collect(),
+    };
+    for first in firsts {
         let mut b = Builder {
             cx,
             task,
@@ -516,12 +551,13 @@ pub(crate) fn plan_task(
             steps: Vec::new(),
             offset,
         };
-        match legs(&mut b, goal, chain, &options, first)? {
-            Ok(meet_points) => {
+        match legs(&mut b, finish, chain, &options, first, held.is_some())? {
+            Ok((meet_points, last)) => {
                 return Ok(Some(TaskLegs {
                     steps: b.steps,
                     meet_points,
                     end: b.state,
+                    held: matches!(finish, Finish::Hold(_)).then_some(last),
                 }));
             }
             Err(f) => failures.push(f),
@@ -530,52 +566,24 @@ pub(crate) fn plan_task(
     Ok(None)
 }
 
-/// The legs of one chain, the first arm picking with `options[first]`; at each handover the
-/// taker's grasp is the first of the other grasps that gives a meet point whose legs plan
-/// (the last arm's only among those it can place with).
+/// The legs of one chain, the first arm picking with `first` (or already holding the object
+/// with it: `holding`); at each handover the taker's grasp is the first of the other grasps
+/// that gives a meet point whose legs plan (the last arm's, when it places, only among those
+/// it can place with). Returns the meet points and the last arm's grasp.
 fn legs(
     b: &mut Builder<'_, '_>,
-    goal: &Isometry3<f64>,
+    finish: &Finish,
     chain: &[usize],
     options: &[Grasp],
-    first_grasp: usize,
-) -> LegResult<Vec<ChosenMeetPoint>> {
-    let approach = b.cx.settings.approach;
-    let mut grasps: Vec<Grasp> = vec![options[first_grasp].clone()];
-    let first = chain[0];
-    let object_pose = b.state.object_pose(b.cx.world, &b.object_id)?;
-    // 1. First arm: pick.
-    let grasp_tool = object_pose * grasps[0].pose;
-    let here = b.q(first)?;
-    let touch = b.touch_scene(first)?;
-    let leg = format!("pick (grasp '{}')", grasps[0].id);
-    let q_pick = match b.ik_in(first, &grasp_tool, &here, &touch, leg, "at the grasp")? {
-        Ok(q) => q,
-        Err(f) => return Ok(Err(f)),
-    };
-    let scene = b.scene()?;
-    let pre = backed_off(&grasp_tool, approach);
-    let q_pre = match b.ik_in(first, &pre, &q_pick, &scene, "pick", "at the pre-grasp")? {
-        Ok(q) => q,
-        Err(f) => return Ok(Err(f)),
-    };
-    if let Err(f) = b.planned(
-        first,
-        &q_pre,
-        MotionKindJson::Transit,
-        false,
-        true,
-        "transit to the object",
-    )? {
+    first: Grasp,
+    holding: bool,
+) -> LegResult<(Vec<ChosenMeetPoint>, Grasp)> {
+    let mut grasps: Vec<Grasp> = vec![first];
+    let keeps = chain.len() == 1 && matches!(finish, Finish::Hold(_));
+    if !holding && let Err(f) = pick(b, chain[0], &grasps[0], keeps)? {
         return Ok(Err(f));
     }
-    let pick = match b.straight(first, &q_pick, MotionKindJson::Pick, false, vec![], "pick")? {
-        Ok(i) => i,
-        Err(f) => return Ok(Err(f)),
-    };
-    let wait = b.cx.settings.pick_wait;
-    let mut last_event = b.event(first, GraspAction::Attach, &grasps[0], wait, vec![pick])?;
-    let _ = last_event;
+    let approach = b.cx.settings.approach;
 
     // 2. Handovers.
     let mut meet_points = Vec::new();
@@ -594,24 +602,38 @@ fn legs(
                 .dot(&axis(&held))
                 .total_cmp(&axis(b).dot(&axis(&held)))
         });
+        // A last taker that keeps the object: first the grasps it can hold it with later.
+        if let (true, Finish::Hold(Some(then))) = (last_taker, finish) {
+            let mut good = Vec::new();
+            let mut rest = Vec::new();
+            for g in candidates {
+                if can_hold_at(b.cx, &b.state, taker, b.object, then, Some(g))? {
+                    good.push(g);
+                } else {
+                    rest.push(g);
+                }
+            }
+            good.extend(rest);
+            candidates = good;
+        }
         for g_taker in candidates {
             // The last taker must be able to hold it at the goal and above it (backed off).
-            let above = goal
-                * g_taker.pose
-                * Translation3::new(0.0, 0.0, -approach)
-                * g_taker.pose.inverse();
-            if last_taker
-                && !(can_hold_at(b.cx, &b.state, taker, b.object, goal, Some(g_taker))?
+            if let (true, Finish::Place(goal)) = (last_taker, finish) {
+                let above = goal
+                    * g_taker.pose
+                    * Translation3::new(0.0, 0.0, -approach)
+                    * g_taker.pose.inverse();
+                if !(can_hold_at(b.cx, &b.state, taker, b.object, goal, Some(g_taker))?
                     && can_hold_at(b.cx, &b.state, taker, b.object, &above, Some(g_taker))?)
-            {
-                why.push(format!(
-                    "{} cannot place with grasp '{}'",
-                    b.cx.robot(taker),
-                    g_taker.id
-                ));
-                continue;
+                {
+                    why.push(format!(
+                        "{} cannot place with grasp '{}'",
+                        b.cx.robot(taker),
+                        g_taker.id
+                    ));
+                    continue;
+                }
             }
-            // The best meet point first; the alternatives only when its legs fail.
             let mut mps = meet_points_of(b, giver, taker, &held, g_taker, 1)?;
             if mps.is_empty() {
                 why.push(format!(
@@ -660,7 +682,7 @@ fn legs(
                 why: format!("giver holding '{}': {}", held.id, why.join("; ")),
             }));
         };
-        last_event = ev;
+        let _ = ev;
         meet_points.push(ChosenMeetPoint {
             from: giver,
             to: taker,
@@ -672,11 +694,77 @@ fn legs(
         });
         grasps.push(g_taker);
     }
-    let _ = last_event;
 
     // 3. Last arm: place.
     let last = *chain.last().expect("a chain has an arm");
-    let g = &grasps[chain.len() - 1];
+    let g = grasps[chain.len() - 1].clone();
+    if let Finish::Place(goal) = finish
+        && let Err(f) = place(b, last, &g, goal)?
+    {
+        return Ok(Err(f));
+    }
+    Ok(Ok((meet_points, g)))
+}
+
+/// Arm `r` picks the task's object with `grasp`: transit to the pre-grasp, a straight
+/// approach, attach; `lift`: then a straight lift (world z, by the approach distance) with
+/// the object, for an arm that keeps it.
+fn pick(b: &mut Builder<'_, '_>, first: usize, grasp: &Grasp, lift: bool) -> LegResult<()> {
+    let approach = b.cx.settings.approach;
+    let object_pose = b.state.object_pose(b.cx.world, &b.object_id)?;
+    let grasps = [grasp.clone()];
+    let grasp_tool = object_pose * grasps[0].pose;
+    let here = b.q(first)?;
+    let touch = b.touch_scene(first)?;
+    let leg = format!("pick (grasp '{}')", grasps[0].id);
+    let q_pick = match b.ik_in(first, &grasp_tool, &here, &touch, leg, "at the grasp")? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
+    };
+    let scene = b.scene()?;
+    let pre = backed_off(&grasp_tool, approach);
+    let q_pre = match b.ik_in(first, &pre, &q_pick, &scene, "pick", "at the pre-grasp")? {
+        Ok(q) => q,
+        Err(f) => return Ok(Err(f)),
+    };
+    if let Err(f) = b.planned(
+        first,
+        &q_pre,
+        MotionKindJson::Transit,
+        false,
+        true,
+        "transit to the object",
+    )? {
+        return Ok(Err(f));
+    }
+    let pick = match b.straight(first, &q_pick, MotionKindJson::Pick, false, vec![], "pick")? {
+        Ok(i) => i,
+        Err(f) => return Ok(Err(f)),
+    };
+    let wait = b.cx.settings.pick_wait;
+    b.event(first, GraspAction::Attach, &grasps[0], wait, vec![pick])?;
+    if lift {
+        // Straight up with the object when the arm can (a planar arm cannot: it then holds
+        // the object where it took it, and its next motion starts there).
+        let up = Translation3::new(0.0, 0.0, approach) * grasp_tool;
+        let scene = b.scene()?;
+        if let Ok(q_up) = b.ik_in(first, &up, &q_pick, &scene, "pick", "lifting the object")? {
+            let saved = (b.state.clone(), b.steps.len());
+            if b.straight(first, &q_up, MotionKindJson::Transfer, true, vec![], "lift")?
+                .is_err()
+            {
+                b.state = saved.0;
+                b.steps.truncate(saved.1);
+            }
+        }
+    }
+    Ok(Ok(()))
+}
+
+/// Arm `last`, holding the task's object with `g`, puts it at `goal`: transfer to above the
+/// goal, a straight descent, release, a straight retreat.
+fn place(b: &mut Builder<'_, '_>, last: usize, g: &Grasp, goal: &Isometry3<f64>) -> LegResult<()> {
+    let approach = b.cx.settings.approach;
     let place_tool = goal * g.pose;
     let here = b.q(last)?;
     // The object is held: its pose follows the arm, so validity is checked with it attached.
@@ -723,7 +811,7 @@ fn legs(
     )? {
         return Ok(Err(f));
     }
-    Ok(Ok(meet_points))
+    Ok(Ok(()))
 }
 
 /// The meet points of a handover, best first (up to three, for alternatives).

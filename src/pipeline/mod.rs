@@ -24,8 +24,8 @@
 //! step's poses hold after it). Between two tasks at different steps every arm stands
 //! still while the bases move (a barrier in the schedule, a `base_moves` entry in the plan
 //! file), then the graph, the routes and the meet points are computed at the new step.
-mod chain;
-mod schedule;
+pub(crate) mod chain;
+pub(crate) mod schedule;
 
 pub use chain::LegFailure;
 
@@ -40,8 +40,8 @@ use ssg::Cost;
 
 use crate::graph::{Reaches, ScenarioGraph};
 use crate::planfile::{
-    BaseMove, GraspEvent, MeetPointEntry, MotionEntry, PlanFile, PoseJson, RobotBase, RobotEntry,
-    Sample, Stages, TaskEntry,
+    BaseMove, GraspEvent, MeetPointEntry, MotionEntry, ObjectMove, PlanFile, PoseJson, RobotBase,
+    RobotEntry, Sample, Stages, TaskEntry,
 };
 use crate::scenario::{RouteRule, Scenario, ScenarioError};
 use crate::validate::{ValidateOptions, validate};
@@ -319,7 +319,8 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
                 &mut cx,
                 ti,
                 object,
-                &task.goal,
+                None,
+                &chain::Finish::Place(task.goal),
                 &chain,
                 &state,
                 steps.len(),
@@ -357,6 +358,15 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     stages.meetpoint_ms = cx.meetpoint_s * 1e3;
     stages.motion_ms = cx.motion_s * 1e3;
 
+    let infos: Vec<TaskInfo> = scenario
+        .tasks
+        .iter()
+        .map(|t| TaskInfo {
+            object: t.object.clone(),
+            goal: t.goal,
+            start_time: t.start_time,
+        })
+        .collect();
     let mut planned = None;
     for sequential in [options.sequential, true] {
         let (mut plan, checks) = schedule_and_assemble(
@@ -364,6 +374,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
             &world,
             &initial,
             &steps,
+            &infos,
             &task_entries,
             options,
             &stages,
@@ -534,11 +545,22 @@ pub fn meet_points(
 
 /// Places the steps on the clock and writes the plan file's records.
 #[allow(clippy::too_many_arguments)]
-fn schedule_and_assemble(
+/// What the plan file records of a task: its object, the object's pose when the task ends and
+/// the task's earliest start.
+#[derive(Debug, Clone)]
+pub(crate) struct TaskInfo {
+    pub object: String,
+    pub goal: nalgebra::Isometry3<f64>,
+    pub start_time: f64,
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn schedule_and_assemble(
     scenario: &Scenario,
     world: &Arc<motion::scene::World>,
     initial: &motion::scene::State,
     steps: &[schedule::Step],
+    infos: &[TaskInfo],
     task_entries: &[(usize, Vec<usize>, Vec<chain::ChosenMeetPoint>)],
     options: &PlanOptions,
     stages: &Stages,
@@ -546,7 +568,7 @@ fn schedule_and_assemble(
 ) -> Result<(PlanFile, usize), PlanError> {
     // Schedule.
     let t = Instant::now();
-    let task_starts: Vec<f64> = scenario.tasks.iter().map(|t| t.start_time).collect();
+    let task_starts: Vec<f64> = infos.iter().map(|t| t.start_time).collect();
     let dt = check_step(world, steps);
     let mut timeline = Timeline::new(world, initial, steps, dt)?;
     timeline.place_all(sequential, &task_starts)?;
@@ -557,6 +579,7 @@ fn schedule_and_assemble(
     let mut motions = Vec::new();
     let mut events = Vec::new();
     let mut moves = Vec::new();
+    let mut object_moves = Vec::new();
     for (i, step) in steps.iter().enumerate() {
         let p = timeline.placed()[i];
         match &step.what {
@@ -585,9 +608,38 @@ fn schedule_and_assemble(
                         .collect(),
                 });
             }
+            StepKind::Change {
+                event,
+                bases,
+                objects,
+            } => {
+                if !bases.is_empty() {
+                    moves.push(BaseMove {
+                        t: p.end,
+                        step: 0,
+                        event: Some(*event),
+                        bases: bases
+                            .iter()
+                            .map(|(r, pose)| RobotBase {
+                                id: robot_ids[*r].clone(),
+                                pose: PoseJson::from(pose),
+                            })
+                            .collect(),
+                    });
+                }
+                for (o, pose) in objects {
+                    object_moves.push(ObjectMove {
+                        t: p.end,
+                        object: world.object_ids().nth(*o).unwrap_or_default().to_owned(),
+                        pose: PoseJson::from(pose),
+                        event: *event,
+                    });
+                }
+            }
             StepKind::BaseMove { step } => moves.push(BaseMove {
                 t: p.end,
                 step: *step,
+                event: None,
                 bases: robot_ids
                     .iter()
                     .map(|r| {
@@ -637,11 +689,11 @@ fn schedule_and_assemble(
                     (a.min(p.start), b.max(p.end))
                 });
             TaskEntry {
-                object: scenario.tasks[ti].object.clone(),
+                object: infos[ti].object.clone(),
                 arms: chain.iter().map(|&r| robot_ids[r].clone()).collect(),
                 start,
                 end,
-                goal: (&scenario.tasks[ti].goal).into(),
+                goal: (&infos[ti].goal).into(),
                 meet_points: mps
                     .iter()
                     .map(|m| MeetPointEntry {
@@ -675,6 +727,7 @@ fn schedule_and_assemble(
         motions,
         grasp_events: events.into_iter().map(|(_, _, e)| e).collect(),
         base_moves: moves,
+        object_moves,
         makespan,
         planning_time_s: 0.0,
         stages,

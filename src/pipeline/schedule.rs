@@ -41,6 +41,13 @@ pub(crate) enum StepKind {
     /// Every mobile base moves to its pose at `step` once all earlier steps have ended (a
     /// barrier: nothing after it starts before it).
     BaseMove { step: usize },
+    /// Scripted event `event` of the scenario (`relay run`) moves these robots' bases and
+    /// these (resting) objects once all earlier steps have ended (a barrier too).
+    Change {
+        event: usize,
+        bases: Vec<(usize, Isometry3<f64>)>,
+        objects: Vec<(usize, Isometry3<f64>)>,
+    },
     Event {
         object: usize,
         action: GraspAction,
@@ -134,7 +141,7 @@ impl<'a> Timeline<'a> {
                 ready = ready.max(horizon);
             }
             let placed = match &step.what {
-                StepKind::BaseMove { .. } => {
+                StepKind::BaseMove { .. } | StepKind::Change { .. } => {
                     barrier = ready.max(horizon);
                     Placed {
                         start: barrier,
@@ -236,7 +243,7 @@ impl<'a> Timeline<'a> {
                 let d = match &self.steps[i].what {
                     StepKind::Motion { trajectory, .. } => trajectory.duration(),
                     StepKind::Event { wait, .. } => *wait,
-                    StepKind::BaseMove { .. } => 0.0,
+                    StepKind::BaseMove { .. } | StepKind::Change { .. } => 0.0,
                 };
                 Placed {
                     start: t0,
@@ -325,6 +332,16 @@ impl<'a> Timeline<'a> {
                 StepKind::BaseMove { step } => {
                     if self.interval(j, extra).end <= t {
                         state.set_step(self.world, *step);
+                    }
+                }
+                StepKind::Change { bases, objects, .. } => {
+                    if self.interval(j, extra).end <= t {
+                        for (r, p) in bases {
+                            state.set_base_pose(self.world, &self.robot_ids[*r], *p)?;
+                        }
+                        for (o, p) in objects {
+                            state.set_object_pose(self.world, &self.object_id(*o), *p)?;
+                        }
                     }
                 }
                 StepKind::Event { .. } => {

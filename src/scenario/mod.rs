@@ -42,12 +42,12 @@
 //! goal = { xyz = [0.5, -0.2, 0.48] }
 //! start_time = 0.0
 //!
-//! [pddl]                            # optional task layer
-//! domain = "domain.pddl"
+//! [pddl]                            # optional task layer (places, names, geometric
+//! domain = "domain.pddl"            # predicates, action motions: see PddlSpec)
 //! problem = "problem.pddl"
 //!
 //! [[events]]                        # step = k or time = t; kind = move_object | move_base
-//! step = 1                          # (target, pose) | add_obstacle (obstacle = {...})
+//! step = 1                          # (target or robots = [...], pose) | add_obstacle
 //! kind = "move_object"
 //! target = "cup"
 //! pose = { xyz = [0.6, 0.2, 0.48] }
@@ -67,7 +67,10 @@
 //! route = "fewest_handovers"        # or obstacle_count, obstacle_volume
 //! ```
 mod build;
+mod pddl;
 mod raw;
+
+pub use pddl::{ActionMotion, ActionSpec, GeoTest, GeometricSpec, PddlSpec, Role};
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -163,8 +166,8 @@ pub enum EventAction {
     },
     /// A mobile base drives elsewhere.
     MoveBase {
-        /// The robot's id.
-        robot: String,
+        /// The robots on that base (each one's base link goes to `pose`).
+        robots: Vec<String>,
         /// Its new base pose.
         pose: Isometry3<f64>,
     },
@@ -235,8 +238,8 @@ pub struct Scenario {
     pub objects: Vec<ObjectSpec>,
     /// Pick-and-place tasks.
     pub tasks: Vec<TaskSpec>,
-    /// PDDL domain and problem files, if the scenario has a task layer.
-    pub pddl: Option<(PathBuf, PathBuf)>,
+    /// The task layer (`[pddl]`), if the scenario has one.
+    pub pddl: Option<PddlSpec>,
     /// Scripted events.
     pub events: Vec<EventSpec>,
     /// Motion queries.
@@ -765,10 +768,7 @@ impl Scenario {
         }
 
         let pddl = match &file.pddl {
-            Some(p) => Some((
-                ctx.path("pddl.domain", &p.domain)?,
-                ctx.path("pddl.problem", &p.problem)?,
-            )),
+            Some(p) => Some(pddl::parse(&ctx, p)?),
             None => None,
         };
 
@@ -802,10 +802,26 @@ impl Scenario {
                     }
                 }
                 "move_base" => {
-                    let robot = target()?;
-                    robot_known(&format!("{place}.target"), &robot)?;
+                    let robots = match (&e.target, &e.robots) {
+                        (Some(r), None) => vec![r.clone()],
+                        (None, Some(v)) if !v.is_empty() => v.clone(),
+                        _ => {
+                            return Err(ctx.err(
+                                &place,
+                                "give exactly one of 'target' (a robot) and 'robots' (robots whose bases move together)",
+                            ));
+                        }
+                    };
+                    for (k, r) in robots.iter().enumerate() {
+                        let key = if e.target.is_some() {
+                            format!("{place}.target")
+                        } else {
+                            format!("{place}.robots[{k}]")
+                        };
+                        robot_known(&key, r)?;
+                    }
                     EventAction::MoveBase {
-                        robot,
+                        robots,
                         pose: pose()?,
                     }
                 }

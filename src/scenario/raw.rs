@@ -153,6 +153,31 @@ pub(super) struct Task {
 pub(super) struct Pddl {
     pub domain: String,
     pub problem: String,
+    /// Metres: an object stands at a place when its pose is within this of the place's.
+    pub tolerance: Option<f64>,
+    /// Metres between an object's lowest point and the surface of the place it stands at.
+    pub clearance: Option<f64>,
+    /// PDDL object name → scenario id (robots, objects), where they differ.
+    #[serde(default)]
+    pub names: std::collections::BTreeMap<String, String>,
+    /// Named places: support points (z up) objects stand at.
+    #[serde(default)]
+    pub places: std::collections::BTreeMap<String, Pose>,
+    /// Predicate → its geometric test.
+    #[serde(default)]
+    pub geometric: std::collections::BTreeMap<String, Mapping>,
+    /// Action → the motions it runs.
+    #[serde(default)]
+    pub actions: std::collections::BTreeMap<String, Mapping>,
+}
+
+/// A predicate's test or an action's motion, with the role of each parameter.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct Mapping {
+    pub test: Option<String>,
+    pub motion: Option<String>,
+    pub args: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -163,6 +188,8 @@ pub(super) struct Event {
     pub kind: String,
     /// The object or robot the event acts on (`move_object`, `move_base`).
     pub target: Option<String>,
+    /// Robots whose bases move together to `pose` (`move_base`, instead of `target`).
+    pub robots: Option<Vec<String>>,
     pub pose: Option<Pose>,
     /// The obstacle an `add_obstacle` event adds.
     pub obstacle: Option<Solid>,

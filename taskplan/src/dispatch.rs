@@ -3,8 +3,10 @@
 //! a time to an [`Executor`]; take the world from the executor's report after each action; when
 //! an action fails or a filter fact becomes false, ask the [`Repair`] hook, which either supplies
 //! replacement steps for the affected action (the multi-arm relay plugs in here) or asks for a
-//! re-plan from the current world. A step whose precondition no longer holds (the world changed
-//! in a way the hook was not asked about) also triggers a re-plan.
+//! re-plan from the current world, or says it brought the step's effects about itself. A step
+//! whose precondition no longer holds (the world changed) goes to the hook too; when the hook
+//! answers with a re-plan, it is logged as [`Event::Invalidated`]. Before every step the
+//! executor may report a changed world ([`Executor::observe`]: someone else moved things).
 
 use crate::error::Error;
 use crate::ground::{GroundOptions, ground};
@@ -29,6 +31,15 @@ pub struct ExecReport {
 pub trait Executor {
     /// Executes `step` starting from `world` and reports the outcome.
     fn execute(&mut self, step: &Step, world: &World) -> ExecReport;
+
+    /// The world as observed right before `next` is dispatched (`remaining`: the steps after
+    /// it), when it changed since the last report (someone else moved things); `None`:
+    /// unchanged. Called before every step, before its filter facts and its precondition are
+    /// checked.
+    fn observe(&mut self, next: &Step, remaining: &[Step], world: &World) -> Option<World> {
+        let _ = (next, remaining, world);
+        None
+    }
 }
 
 /// Why the repair hook is called.
@@ -38,6 +49,9 @@ pub enum RepairCause {
     ActionFailed,
     /// These filter facts became false; the step needs some of them.
     FilterViolated(Vec<GroundAtom>),
+    /// The step's precondition does not hold in the observed world (the reason); the hook
+    /// may achieve the step's effects another way, or re-plan.
+    PreconditionFalse(String),
 }
 
 /// What the dispatcher is asked to repair.
@@ -60,6 +74,12 @@ pub enum RepairDecision {
     Replace(Vec<Step>),
     /// Re-plan from the current world.
     Replan,
+    /// The hook brought about the step's effects itself (e.g. an arm relay); this is the
+    /// world after it. The plan goes on with the next step.
+    Achieved(World),
+    /// Stop: nothing more can be done (the reason), e.g. the same step failed again in the
+    /// same world and a re-plan would only repeat it.
+    Abort(String),
 }
 
 /// A repair hook.
@@ -126,6 +146,8 @@ pub enum DispatchOutcome {
     TooManyReplans,
     /// More repairs than allowed were needed (e.g. a hook that keeps retrying a failing step).
     TooManyRepairs,
+    /// The repair hook stopped the run (its reason).
+    Aborted(String),
 }
 
 /// Result of [`Dispatcher::run`].
@@ -239,6 +261,10 @@ impl<'a> Dispatcher<'a> {
             });
             let mut queue: VecDeque<Step> = plan.steps.into();
             while let Some(step) = queue.pop_front() {
+                let rest: Vec<Step> = queue.iter().cloned().collect();
+                if let Some(w) = exec.observe(&step, &rest, &world) {
+                    world = w;
+                }
                 // filter facts this step needs that are false now
                 let needed = self.static_needs(&ev, &step, &filter);
                 let violated: Vec<GroundAtom> =
@@ -268,16 +294,67 @@ impl<'a> Dispatcher<'a> {
                             }
                             continue;
                         }
+                        RepairDecision::Achieved(w) => {
+                            world = w;
+                            continue;
+                        }
+                        RepairDecision::Abort(r) => {
+                            return res(DispatchOutcome::Aborted(r), log, world, plans);
+                        }
                         RepairDecision::Replan => continue 'replan,
                     }
                 }
                 let mut probe = world.clone();
                 if let Err(reason) = ev.step(&step, &mut probe, false) {
-                    log.push(Event::Invalidated {
-                        step: step.clone(),
-                        reason,
+                    repairs += 1;
+                    if repairs > self.max_repairs {
+                        return res(DispatchOutcome::TooManyRepairs, log, world, plans);
+                    }
+                    let rest: Vec<Step> = queue.iter().cloned().collect();
+                    let cause = RepairCause::PreconditionFalse(reason.clone());
+                    let d = repair.repair(&RepairContext {
+                        step: &step,
+                        cause: cause.clone(),
+                        world: &world,
+                        remaining: &rest,
                     });
-                    continue 'replan;
+                    match d {
+                        RepairDecision::Replan => {
+                            log.push(Event::Invalidated {
+                                step: step.clone(),
+                                reason,
+                            });
+                            continue 'replan;
+                        }
+                        RepairDecision::Replace(steps) => {
+                            log.push(Event::Repaired {
+                                step: step.clone(),
+                                cause,
+                                decision: RepairDecision::Replace(steps.clone()),
+                            });
+                            for s in steps.into_iter().rev() {
+                                queue.push_front(s);
+                            }
+                            continue;
+                        }
+                        RepairDecision::Achieved(w) => {
+                            log.push(Event::Repaired {
+                                step: step.clone(),
+                                cause,
+                                decision: RepairDecision::Achieved(w.clone()),
+                            });
+                            world = w;
+                            continue;
+                        }
+                        RepairDecision::Abort(r) => {
+                            log.push(Event::Repaired {
+                                step: step.clone(),
+                                cause,
+                                decision: RepairDecision::Abort(r.clone()),
+                            });
+                            return res(DispatchOutcome::Aborted(r), log, world, plans);
+                        }
+                    }
                 }
                 let rep = exec.execute(&step, &world);
                 log.push(Event::Dispatched {
@@ -307,6 +384,10 @@ impl<'a> Dispatcher<'a> {
                             for s in steps.into_iter().rev() {
                                 queue.push_front(s);
                             }
+                        }
+                        RepairDecision::Achieved(w) => world = w,
+                        RepairDecision::Abort(r) => {
+                            return res(DispatchOutcome::Aborted(r), log, world, plans);
                         }
                         RepairDecision::Replan => continue 'replan,
                     }
@@ -396,6 +477,14 @@ impl<'a> SimExecutor<'a> {
             changes: vec![],
             failures: vec![],
         })
+    }
+}
+
+impl SimExecutor<'_> {
+    /// Applies `step`'s effects to `world` (its precondition is checked when `check`),
+    /// or says why it cannot.
+    pub fn apply(&self, step: &Step, world: &mut World, check: bool) -> Result<(), String> {
+        self.ev.step_with(step, world, false, check).map(|_| ())
     }
 }
 

@@ -270,6 +270,17 @@ impl<'a> Evaluator<'a> {
 
     /// Applies one step; returns its cost or why it fails.
     pub fn step(&self, step: &Step, w: &mut World, metric: bool) -> Result<f64, String> {
+        self.step_with(step, w, metric, true)
+    }
+
+    /// [`Evaluator::step`], checking the conditions only when `check`.
+    pub fn step_with(
+        &self,
+        step: &Step,
+        w: &mut World,
+        metric: bool,
+        check: bool,
+    ) -> Result<f64, String> {
         let apply = |w: &mut World, add: Vec<GroundAtom>, del: Vec<GroundAtom>| {
             for d in del {
                 w.remove(&d);
@@ -280,7 +291,7 @@ impl<'a> Evaluator<'a> {
         };
         if let Some(a) = self.domain.actions.iter().find(|a| a.name == step.action) {
             let mut env = self.bind(&a.params, step)?;
-            if let Some(r) = self.why_not(&a.pre, w, &mut env, true) {
+            if check && let Some(r) = self.why_not(&a.pre, w, &mut env, true) {
                 return Err(format!("{step}: precondition not satisfied: {r}"));
             }
             let (mut add, mut del, mut cost) = (vec![], vec![], 0.0);
@@ -304,7 +315,10 @@ impl<'a> Evaluator<'a> {
                     } else {
                         *t != TimeSpec::AtStart
                     };
-                    if checked_now && let Some(r) = self.why_not(c, w, &mut env, true) {
+                    if check
+                        && checked_now
+                        && let Some(r) = self.why_not(c, w, &mut env, true)
+                    {
                         return Err(format!(
                             "{step}: {} condition not satisfied: {r}",
                             if *t == TimeSpec::AtStart {

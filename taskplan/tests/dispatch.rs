@@ -37,6 +37,7 @@ impl Repair for Relay {
         self.calls += 1;
         match &ctx.cause {
             RepairCause::ActionFailed => RepairDecision::Replace(vec![ctx.step.clone()]), // retry once more
+            RepairCause::PreconditionFalse(_) => RepairDecision::Replan,
             RepairCause::FilterViolated(_) if !self.handover => RepairDecision::Replan,
             RepairCause::FilterViolated(_) => {
                 let (a, item, p) = (&ctx.step.args[0], &ctx.step.args[1], &ctx.step.args[2]);

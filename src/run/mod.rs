@@ -1,0 +1,1283 @@
+//! `relay run`: the scenario's PDDL problem planned with taskplan and dispatched action by
+//! action through a kinematic simulation of the cell (the thesis's Algorithm 3 on geometry).
+//!
+//! - The initial state: the problem's symbolic facts, with every fact of a
+//!   `[pddl.geometric]` predicate replaced by the geometric test (module `facts`).
+//! - Each action runs the motions its `[pddl.actions]` mapping names — pick, place, handover
+//!   — through the pipeline's legs (prioritised motion planning, meet points, grasps), and the
+//!   world moves on: objects attached, carried, released. After it the symbolic effects apply
+//!   and the geometric facts are computed again.
+//! - The scenario's events happen before the step they name (`step = k`: before the k-th
+//!   dispatched action; `step = 0`: before planning) or at the first action boundary at or
+//!   after their time on the execution clock (actions one after another).
+//! - Repair: when a step's filter facts are violated, its precondition no longer holds or its
+//!   motions fail, an arm relay brings about what the step was for — the object into the
+//!   acting arm's hand (pick, the taker's for a handover) or onto the place (place) — from
+//!   where the object is now, through a chain of free arms of the SSG (fewest handovers
+//!   first), every leg planned on geometry. Without a relay: re-plan from the current world;
+//!   if that fails, the run stops with the reason.
+//! - At the end: the goal checked in the geometric world, and the executed schedule written
+//!   as a plan file and replayed by the independent validator.
+pub(crate) mod facts;
+
+use std::cell::RefCell;
+use std::collections::{BTreeSet, HashMap};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use motion::PlannerConfig;
+use motion::scene::State;
+use nalgebra::{Isometry3, Point3};
+use serde::Serialize;
+use taskplan::dispatch::{
+    DispatchOutcome, Dispatcher, ExecReport, Executor, Repair, RepairCause, RepairContext,
+    RepairDecision, SimExecutor,
+};
+use taskplan::pddl::{Domain, GroundAtom, Problem};
+use taskplan::plan::Step as PddlStep;
+use taskplan::validate::World as Facts_;
+
+use crate::graph::{Reaches, ScenarioGraph};
+use crate::pipeline::chain::{self, Context, Finish, Grasp, LegFailure};
+use crate::pipeline::schedule::{Step, StepKind};
+use crate::pipeline::{PlanError, PlanOptions, TaskInfo, schedule_and_assemble};
+use crate::planfile::{PlanFile, Stages};
+use crate::scenario::{
+    ActionMotion, EventAction, EventTime, PddlSpec, Role, Scenario, ScenarioError,
+};
+use crate::validate::{ValidateOptions, validate};
+use facts::{Facts, Names};
+
+/// Routes an arm relay tries at most (fewest arms first).
+const MAX_RELAY_ROUTES: usize = 6;
+/// Routes whose legs are planned at most per relay.
+const MAX_PLANNED_RELAYS: usize = 3;
+
+/// Why `relay run` could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Bad scenario (exit 2).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// Bad PDDL (exit 2).
+    #[error(transparent)]
+    Pddl(#[from] taskplan::Error),
+    /// Planning failed for a reason other than the world (exit 2 for bad input, else 1).
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+/// Options of [`run`].
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The motion planner (default: the scenario's).
+    pub planner: PlannerConfig,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// PDDL search and heuristic (taskplan's registry names).
+    pub search: String,
+    /// The heuristic.
+    pub heuristic: String,
+    /// Time limit per PDDL planner call.
+    pub pddl_time_limit: Option<Duration>,
+}
+
+impl RunOptions {
+    /// The scenario's planner and seed; FF's configuration for PDDL (`ehc` + `hff`).
+    pub fn from_scenario(s: &Scenario) -> RunOptions {
+        RunOptions {
+            planner: s.planner.clone(),
+            seed: s.planner.seed,
+            search: "ehc".into(),
+            heuristic: "hff".into(),
+            pddl_time_limit: Some(Duration::from_secs(60)),
+        }
+    }
+}
+
+/// What became of one dispatched (or repaired) step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// Its motions ran as planned.
+    Done,
+    /// An arm relay brought about its effects.
+    Repaired,
+    /// It could not run or be repaired; the task planner planned again.
+    Replanned,
+    /// The run stopped here.
+    Failed,
+}
+
+/// One line of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepReport {
+    /// 1-based, in dispatch order.
+    pub step: usize,
+    /// The PDDL action, `(pick a b p)`.
+    pub action: String,
+    /// What became of it.
+    pub outcome: Outcome,
+    /// The arms that moved for it.
+    pub arms: Vec<String>,
+    /// Motion planning time (ms) for it, its repair included.
+    pub planning_ms: f64,
+    /// Its motions and waits one after another (s).
+    pub execution_s: f64,
+    /// Scripted events that happened just before it.
+    pub events: Vec<String>,
+    /// Why it was repaired, re-planned or failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub why: Option<String>,
+}
+
+/// Totals of a run.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Totals {
+    /// Planning time: task planning, facts, motions (ms).
+    pub planning_ms: f64,
+    /// The executed schedule's makespan (s).
+    pub execution_s: f64,
+    /// Steps repaired by an arm relay.
+    pub repairs: usize,
+    /// Re-plans of the task planner.
+    pub replans: usize,
+    /// Steps dispatched (repaired ones included).
+    pub actions: usize,
+}
+
+/// The final check.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct FinalCheck {
+    /// Every goal fact true in the geometric world at the end.
+    pub goal: bool,
+    /// Goal facts that are false at the end.
+    pub goal_false: Vec<String>,
+    /// The executed schedule passed the validator.
+    pub valid: bool,
+    /// The validator's first violation, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub violation: Option<String>,
+}
+
+/// The run's report (`relay run --json`, `-o REPORT.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The seed.
+    pub seed: u64,
+    /// `goal_reached` or `failed`.
+    pub outcome: String,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Per dispatched step.
+    pub steps: Vec<StepReport>,
+    /// Totals.
+    pub totals: Totals,
+    /// The final check.
+    #[serde(rename = "final")]
+    pub final_check: FinalCheck,
+}
+
+/// A run: its report and the executed schedule as a plan file.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The report.
+    pub report: RunReport,
+    /// The executed motions.
+    pub plan: PlanFile,
+}
+
+impl Run {
+    /// The run reached its goal and its schedule is valid.
+    pub fn succeeded(&self) -> bool {
+        self.report.outcome == "goal_reached"
+            && self.report.final_check.goal
+            && self.report.final_check.valid
+    }
+}
+
+fn scen_err(s: &Scenario, place: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    ScenarioError {
+        file: s.path.clone(),
+        place: place.into(),
+        message: message.into(),
+    }
+}
+
+/// The types of PDDL object `name` and their ancestors.
+fn types_of(domain: &Domain, declared: &[String]) -> BTreeSet<String> {
+    let mut out: BTreeSet<String> = declared.iter().cloned().collect();
+    let mut todo: Vec<String> = declared.to_vec();
+    while let Some(t) = todo.pop() {
+        for (ty, parents) in &domain.types {
+            if *ty == t {
+                for p in parents {
+                    if out.insert(p.clone()) {
+                        todo.push(p.clone());
+                    }
+                }
+            }
+        }
+    }
+    out.insert("object".into());
+    out
+}
+
+/// Checks the `[pddl]` table against the domain and problem (exit 2 before anything runs).
+fn check_spec(
+    s: &Scenario,
+    spec: &PddlSpec,
+    domain: &Domain,
+    problem: &Problem,
+) -> Result<Vec<String>, ScenarioError> {
+    for g in &spec.geometric {
+        let place = format!("pddl.geometric.{}", g.predicate);
+        let Some(decl) = domain.predicates.iter().find(|p| p.name == g.predicate) else {
+            return Err(scen_err(
+                s,
+                place,
+                format!(
+                    "the domain {} has no predicate '{}'",
+                    spec.domain.display(),
+                    g.predicate
+                ),
+            ));
+        };
+        if decl.params.len() != g.args.len() {
+            return Err(scen_err(
+                s,
+                format!("{place}.args"),
+                format!(
+                    "'{}' has {} parameters in the domain, the mapping gives {}",
+                    g.predicate,
+                    decl.params.len(),
+                    g.args.len()
+                ),
+            ));
+        }
+        if g.args.contains(&Role::Ignored) {
+            return Err(scen_err(
+                s,
+                format!("{place}.args"),
+                "every parameter of a geometric predicate needs a role",
+            ));
+        }
+    }
+    let mut actions: Vec<(String, usize, Vec<Vec<String>>)> = domain
+        .actions
+        .iter()
+        .map(|a| {
+            (
+                a.name.clone(),
+                a.params.len(),
+                a.params.iter().map(|p| p.ty.clone()).collect(),
+            )
+        })
+        .collect();
+    actions.extend(domain.durative_actions.iter().map(|a| {
+        (
+            a.name.clone(),
+            a.params.len(),
+            a.params.iter().map(|p| p.ty.clone()).collect(),
+        )
+    }));
+    for m in &spec.actions {
+        let place = format!("pddl.actions.{}", m.action);
+        let Some((_, n, _)) = actions.iter().find(|(a, _, _)| *a == m.action) else {
+            return Err(scen_err(
+                s,
+                place,
+                format!(
+                    "the domain {} has no action '{}'",
+                    spec.domain.display(),
+                    m.action
+                ),
+            ));
+        };
+        if *n != m.args.len() {
+            return Err(scen_err(
+                s,
+                format!("{place}.args"),
+                format!(
+                    "'{}' has {n} parameters in the domain, the mapping gives {}",
+                    m.action,
+                    m.args.len()
+                ),
+            ));
+        }
+    }
+    for (a, _, _) in &actions {
+        if !spec.actions.iter().any(|m| m.action == *a) {
+            return Err(scen_err(
+                s,
+                "pddl.actions",
+                format!(
+                    "action '{a}' of the domain has no motion mapping (add {a} = {{ motion = \"...\", args = [...] }}; motion = \"none\" for a symbolic one)"
+                ),
+            ));
+        }
+    }
+    // Every problem object a mapped parameter can take must be what its role says.
+    let mut all: Vec<(String, Vec<String>)> = problem
+        .objects
+        .iter()
+        .map(|o| (o.name.clone(), o.ty.clone()))
+        .collect();
+    all.extend(
+        domain
+            .constants
+            .iter()
+            .map(|o| (o.name.clone(), o.ty.clone())),
+    );
+    for m in &spec.actions {
+        let (_, _, tys) = actions
+            .iter()
+            .find(|(a, _, _)| *a == m.action)
+            .expect("checked above");
+        for (k, role) in m.args.iter().enumerate() {
+            for (name, ty) in &all {
+                let types = types_of(domain, ty);
+                if !tys[k].iter().any(|t| types.contains(t)) {
+                    continue;
+                }
+                let id = spec.id(name);
+                let ok = match role {
+                    Role::Arm | Role::Giver | Role::Taker => s.robot(id).is_some(),
+                    Role::Object => s.objects.iter().any(|o| o.solid.id == id),
+                    Role::Place => spec.place(name).is_some(),
+                    Role::Ignored => true,
+                };
+                if !ok {
+                    let what = match role {
+                        Role::Place => "a place in [pddl.places]".to_owned(),
+                        Role::Object => {
+                            "an object of the scenario (or map it in [pddl.names])".to_owned()
+                        }
+                        _ => "a robot of the scenario (or map it in [pddl.names])".to_owned(),
+                    };
+                    return Err(scen_err(
+                        s,
+                        format!("pddl.actions.{}.args[{k}]", m.action),
+                        format!(
+                            "'{name}' of the problem {} can be this parameter, but it is not {what}",
+                            spec.problem.display()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    for (i, e) in s.events.iter().enumerate() {
+        if let EventAction::AddObstacle(_) = e.action {
+            return Err(scen_err(
+                s,
+                format!("events[{i}].kind"),
+                "relay run does not simulate add_obstacle events yet (move_object and move_base are)",
+            ));
+        }
+    }
+    Ok(all.into_iter().map(|(n, _)| n).collect())
+}
+
+/// The simulated cell, shared by the executor and the repair hook.
+struct Sim<'a> {
+    scenario: &'a Scenario,
+    spec: &'a PddlSpec,
+    cx: Context<'a>,
+    reaches: Reaches,
+    graph: ScenarioGraph,
+    facts: Facts<'a>,
+    symbolic: SimExecutor<'a>,
+    geometric: BTreeSet<String>,
+    state: State,
+    steps: Vec<Step>,
+    infos: Vec<TaskInfo>,
+    entries: Vec<(usize, Vec<usize>, Vec<chain::ChosenMeetPoint>)>,
+    /// object → (arm, grasp) holding it.
+    held: HashMap<usize, (usize, Grasp)>,
+    reports: Vec<StepReport>,
+    pending_events: Vec<String>,
+    fired: Vec<bool>,
+    dispatched: usize,
+    clock: f64,
+    remaining: Vec<PddlStep>,
+    facts_s: f64,
+    /// The last failed action's reason and planning time (for the repair hook).
+    failure: Option<(String, f64)>,
+    /// Steps that could not be repaired, with the world they failed in.
+    hopeless: Vec<(PddlStep, Facts_)>,
+    error: Option<PlanError>,
+}
+
+/// What an action asks of the arms, resolved to indices.
+#[derive(Debug, Clone)]
+struct Resolved {
+    motion: ActionMotion,
+    arm: Option<usize>,
+    giver: Option<usize>,
+    taker: Option<usize>,
+    object: Option<usize>,
+    place: Option<usize>,
+}
+
+impl<'a> Sim<'a> {
+    fn robot_index(&self, name: &str) -> Option<usize> {
+        let id = self.spec.id(name);
+        self.cx.world.robot_ids().position(|r| r == id)
+    }
+
+    fn object_index(&self, name: &str) -> Option<usize> {
+        let id = self.spec.id(name);
+        self.scenario.objects.iter().position(|o| o.solid.id == id)
+    }
+
+    fn resolve(&self, step: &PddlStep) -> Option<Resolved> {
+        let m = self.spec.actions.iter().find(|m| m.action == step.action)?;
+        let mut r = Resolved {
+            motion: m.motion,
+            arm: None,
+            giver: None,
+            taker: None,
+            object: None,
+            place: None,
+        };
+        for (role, arg) in m.args.iter().zip(&step.args) {
+            match role {
+                Role::Arm => r.arm = self.robot_index(arg),
+                Role::Giver => r.giver = self.robot_index(arg),
+                Role::Taker => r.taker = self.robot_index(arg),
+                Role::Object => r.object = self.object_index(arg),
+                Role::Place => r.place = self.spec.places.iter().position(|(p, _)| p == arg),
+                Role::Ignored => {}
+            }
+        }
+        Some(r)
+    }
+
+    /// The symbolic world with its geometric facts recomputed.
+    fn refresh(&mut self, world: &Facts_) -> Result<Facts_, PlanError> {
+        let t = Instant::now();
+        let mut w: Facts_ = world
+            .iter()
+            .filter(|a| !self.geometric.contains(&a.pred))
+            .cloned()
+            .collect();
+        let state = self.state.clone();
+        w.extend(self.facts.compute(&mut self.cx, &state)?);
+        self.facts_s += t.elapsed().as_secs_f64();
+        Ok(w)
+    }
+
+    /// Where `object` should be able to be put down next by its holder: the place of the next
+    /// remaining `place` step for it.
+    fn next_place(&self, object: usize) -> Option<Isometry3<f64>> {
+        for s in &self.remaining {
+            let r = self.resolve(s)?;
+            if r.object == Some(object) {
+                return match (r.motion, r.place) {
+                    (ActionMotion::Place, Some(p)) => Some(self.facts.stand(object, p)),
+                    _ => None,
+                };
+            }
+        }
+        None
+    }
+
+    /// Plans one leg set through `chain` and, when it works, commits it: steps appended, the
+    /// state moved on, the holder recorded. `Err(failures)` when it does not.
+    fn commit(
+        &mut self,
+        object: usize,
+        chain: &[usize],
+        finish: &Finish,
+    ) -> Result<Result<f64, Vec<LegFailure>>, PlanError> {
+        let held = self
+            .held
+            .get(&object)
+            .filter(|(a, _)| *a == chain[0])
+            .map(|(_, g)| g.clone());
+        let task = self.infos.len();
+        let mut failures = Vec::new();
+        let legs = chain::plan_task(
+            &mut self.cx,
+            task,
+            object,
+            held.as_ref(),
+            finish,
+            chain,
+            &self.state,
+            self.steps.len(),
+            &mut failures,
+        )?;
+        let Some(legs) = legs else {
+            return Ok(Err(failures));
+        };
+        let duration: f64 = legs
+            .steps
+            .iter()
+            .map(|s| match &s.what {
+                StepKind::Motion { trajectory, .. } => trajectory.duration(),
+                StepKind::Event { wait, .. } => *wait,
+                _ => 0.0,
+            })
+            .sum();
+        self.state = legs.end;
+        self.steps.extend(legs.steps);
+        let id = self.scenario.objects[object].solid.id.clone();
+        let end_pose = self.state.object_pose(self.cx.world, &id)?;
+        self.infos.push(TaskInfo {
+            object: id,
+            goal: end_pose,
+            start_time: 0.0,
+        });
+        self.entries.push((task, chain.to_vec(), legs.meet_points));
+        self.held.remove(&object);
+        if let Some(g) = legs.held {
+            self.held
+                .insert(object, (*chain.last().expect("an arm"), g));
+        }
+        self.clock += duration;
+        Ok(Ok(duration))
+    }
+
+    /// Runs the motions of one action.
+    fn execute_step(
+        &mut self,
+        step: &PddlStep,
+    ) -> Result<Result<(Vec<usize>, f64), String>, PlanError> {
+        let Some(r) = self.resolve(step) else {
+            return Ok(Err(format!("{step}: no motion mapping")));
+        };
+        let need = |x: Option<usize>, what: &str| x.ok_or_else(|| format!("{step}: no {what}"));
+        let (chain, finish, object) = match r.motion {
+            ActionMotion::None => return Ok(Ok((Vec::new(), 0.0))),
+            ActionMotion::Pick => {
+                let (a, o) = match (need(r.arm, "arm"), need(r.object, "object")) {
+                    (Ok(a), Ok(o)) => (a, o),
+                    (Err(e), _) | (_, Err(e)) => return Ok(Err(e)),
+                };
+                if self.held.contains_key(&o) {
+                    return Ok(Err(format!("{step}: the object is held")));
+                }
+                (vec![a], Finish::Hold(self.next_place(o)), o)
+            }
+            ActionMotion::Place => {
+                let (a, o, p) = match (
+                    need(r.arm, "arm"),
+                    need(r.object, "object"),
+                    need(r.place, "place"),
+                ) {
+                    (Ok(a), Ok(o), Ok(p)) => (a, o, p),
+                    (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return Ok(Err(e)),
+                };
+                if self.held.get(&o).map(|h| h.0) != Some(a) {
+                    return Ok(Err(format!("{step}: the arm does not hold the object")));
+                }
+                (vec![a], Finish::Place(self.facts.stand(o, p)), o)
+            }
+            ActionMotion::Handover => {
+                let (g, t, o) = match (
+                    need(r.giver, "giver"),
+                    need(r.taker, "taker"),
+                    need(r.object, "object"),
+                ) {
+                    (Ok(g), Ok(t), Ok(o)) => (g, t, o),
+                    (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return Ok(Err(e)),
+                };
+                if self.held.get(&o).map(|h| h.0) != Some(g) {
+                    return Ok(Err(format!("{step}: the giver does not hold the object")));
+                }
+                (vec![g, t], Finish::Hold(self.next_place(o)), o)
+            }
+        };
+        match self.commit(object, &chain, &finish)? {
+            Ok(d) => Ok(Ok((chain, d))),
+            Err(f) => Ok(Err(f
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join("; "))),
+        }
+    }
+
+    /// Chains of free arms from the object (where it rests, or its holder) to `end` (an
+    /// arm, or the arms reaching a point), fewest arms first.
+    fn relay_chains(&self, object: usize, end: &RelayEnd) -> Result<Vec<Vec<usize>>, PlanError> {
+        let world = self.cx.world;
+        let id = &self.scenario.objects[object].solid.id;
+        let n = self.graph.arms.len();
+        let busy: BTreeSet<usize> = self
+            .held
+            .iter()
+            .filter(|(o, _)| **o != object)
+            .map(|(_, (a, _))| *a)
+            .collect();
+        let starts: Vec<usize> = match self.held.get(&object) {
+            Some((a, _)) => vec![*a],
+            None => {
+                let p = Point3::from(self.state.object_pose(world, id)?.translation.vector);
+                (0..n)
+                    .filter(|r| !busy.contains(r) && self.graph.arms[*r].reach.contains(&p))
+                    .collect()
+            }
+        };
+        let goal = |r: usize| match end {
+            RelayEnd::Hand(a) => r == *a,
+            RelayEnd::At(p) => self.graph.arms[r]
+                .reach
+                .contains(&Point3::from(p.translation.vector)),
+        };
+        let neighbours: Vec<Vec<usize>> = (0..n)
+            .map(|r| {
+                self.graph
+                    .graph
+                    .neighbors(self.graph.arms[r].id)
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(|x| x.0 as usize)
+                    .filter(|x| !busy.contains(x))
+                    .collect()
+            })
+            .collect();
+        // Breadth-first enumeration of simple paths, shortest first.
+        let mut out = Vec::new();
+        let mut frontier: Vec<Vec<usize>> = starts.iter().map(|&s| vec![s]).collect();
+        while !frontier.is_empty() && out.len() < MAX_RELAY_ROUTES {
+            let mut next = Vec::new();
+            for path in frontier {
+                let last = *path.last().expect("non-empty");
+                if goal(last) {
+                    out.push(path.clone());
+                    if out.len() == MAX_RELAY_ROUTES {
+                        break;
+                    }
+                }
+                for &b in &neighbours[last] {
+                    if !path.contains(&b) && next.len() < 10_000 {
+                        let mut p = path.clone();
+                        p.push(b);
+                        next.push(p);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        Ok(out)
+    }
+
+    /// An arm relay bringing about what `step` was for. `Ok(Some(arms))` when one worked.
+    fn relay(&mut self, step: &PddlStep) -> Result<Result<Vec<usize>, String>, PlanError> {
+        let Some(r) = self.resolve(step) else {
+            return Ok(Err("no motion mapping".into()));
+        };
+        let (object, end, finish) = match r.motion {
+            ActionMotion::None => return Ok(Err("a symbolic action has no relay".into())),
+            ActionMotion::Pick | ActionMotion::Handover => {
+                let (Some(o), Some(a)) = (r.object, r.arm.or(r.taker)) else {
+                    return Ok(Err(
+                        "the action names no arm or object of the scenario".into()
+                    ));
+                };
+                (o, RelayEnd::Hand(a), Finish::Hold(self.next_place(o)))
+            }
+            ActionMotion::Place => {
+                let (Some(o), Some(p)) = (r.object, r.place) else {
+                    return Ok(Err(
+                        "the action names no object or place of the scenario".into()
+                    ));
+                };
+                let at = self.facts.stand(o, p);
+                (o, RelayEnd::At(at), Finish::Place(at))
+            }
+        };
+        let chains = self.relay_chains(object, &end)?;
+        if chains.is_empty() {
+            return Ok(Err(
+                "no chain of free arms reaches from the object to where the action needs it (SSG)"
+                    .into(),
+            ));
+        }
+        let mut why = Vec::new();
+        let mut planned = 0;
+        for c in chains {
+            if planned == MAX_PLANNED_RELAYS {
+                break;
+            }
+            // The first arm must really hold it where it rests; the last really put it down.
+            let oid = self.scenario.objects[object].solid.id.clone();
+            if !self.held.contains_key(&object) {
+                let pose = self.state.object_pose(self.cx.world, &oid)?;
+                if !chain::can_hold_at(&mut self.cx, &self.state, c[0], object, &pose, None)? {
+                    why.push(format!(
+                        "{} cannot hold it where it is",
+                        self.cx.robot(c[0])
+                    ));
+                    continue;
+                }
+            }
+            if let RelayEnd::At(p) = &end {
+                let last = *c.last().expect("an arm");
+                if !chain::can_hold_at(&mut self.cx, &self.state, last, object, p, None)? {
+                    why.push(format!(
+                        "{} cannot hold it at the place",
+                        self.cx.robot(last)
+                    ));
+                    continue;
+                }
+            }
+            planned += 1;
+            match self.commit(object, &c, &finish)? {
+                Ok(_) => return Ok(Ok(c)),
+                Err(f) => why.extend(f.iter().map(ToString::to_string)),
+            }
+        }
+        Ok(Err(why.join("; ")))
+    }
+
+    /// Applies the events due before the next dispatch.
+    fn fire_events(&mut self) -> Result<bool, PlanError> {
+        let mut changed = false;
+        for (i, e) in self.scenario.events.iter().enumerate() {
+            if self.fired[i] {
+                continue;
+            }
+            let due = match e.at {
+                EventTime::Step(k) => k as usize <= self.dispatched + 1,
+                EventTime::Time(t) => t <= self.clock,
+            };
+            if !due {
+                continue;
+            }
+            self.fired[i] = true;
+            changed = true;
+            let world = self.cx.world.clone();
+            let (bases, objects, text) = match &e.action {
+                EventAction::MoveObject { object, pose } => {
+                    let o = self
+                        .scenario
+                        .objects
+                        .iter()
+                        .position(|x| x.solid.id == *object)
+                        .expect("the scenario checks event objects");
+                    if self.held.contains_key(&o) {
+                        self.pending_events
+                            .push(format!("events[{i}]: {object} is held; not moved"));
+                        continue;
+                    }
+                    self.state.set_object_pose(&world, object, *pose)?;
+                    (
+                        Vec::new(),
+                        vec![(o, *pose)],
+                        format!("events[{i}]: move_object {object}"),
+                    )
+                }
+                EventAction::MoveBase { robots, pose } => {
+                    let mut bases = Vec::new();
+                    for r in robots {
+                        let k = world.robot_ids().position(|x| x == r).expect("checked");
+                        self.state.set_base_pose(&world, r, *pose)?;
+                        bases.push((k, *pose));
+                    }
+                    self.graph = self.graph_now()?;
+                    self.cx.arms = self.graph.arms.clone();
+                    self.facts.bases_moved();
+                    (
+                        bases,
+                        Vec::new(),
+                        format!("events[{i}]: move_base {}", robots.join(",")),
+                    )
+                }
+                EventAction::AddObstacle(_) => continue,
+            };
+            self.steps.push(Step {
+                arm: 0,
+                task: self.infos.len().saturating_sub(1),
+                deps: Vec::new(),
+                what: StepKind::Change {
+                    event: i,
+                    bases,
+                    objects,
+                },
+            });
+            if self.infos.is_empty() {
+                // A task entry for the steps before the first action.
+                self.infos.push(TaskInfo {
+                    object: String::new(),
+                    goal: Isometry3::identity(),
+                    start_time: 0.0,
+                });
+            }
+            self.pending_events.push(text);
+        }
+        Ok(changed)
+    }
+
+    /// The SSG with every base where the state has it.
+    fn graph_now(&self) -> Result<ScenarioGraph, PlanError> {
+        Ok(ScenarioGraph::build_in(
+            self.scenario,
+            self.cx.world,
+            &self.reaches,
+            &self.state,
+        )?)
+    }
+
+    fn report(
+        &mut self,
+        step: &PddlStep,
+        outcome: Outcome,
+        arms: &[usize],
+        ms: f64,
+        exec: f64,
+        why: Option<String>,
+    ) {
+        let names = arms.iter().map(|&r| self.cx.robot(r)).collect();
+        let events = std::mem::take(&mut self.pending_events);
+        self.reports.push(StepReport {
+            step: self.reports.len() + 1,
+            action: step.to_string(),
+            outcome,
+            arms: names,
+            planning_ms: ms,
+            execution_s: exec,
+            events,
+            why,
+        });
+    }
+}
+
+enum RelayEnd {
+    Hand(usize),
+    At(Isometry3<f64>),
+}
+
+struct Exec<'r, 'a>(&'r RefCell<Sim<'a>>);
+struct Fix<'r, 'a>(&'r RefCell<Sim<'a>>);
+
+impl Executor for Exec<'_, '_> {
+    fn execute(&mut self, step: &PddlStep, world: &Facts_) -> ExecReport {
+        let mut sim = self.0.borrow_mut();
+        let unchanged = ExecReport {
+            success: false,
+            world: world.clone(),
+        };
+        if sim.error.is_some() {
+            return unchanged;
+        }
+        sim.dispatched += 1;
+        let t = Instant::now();
+        match sim.execute_step(step) {
+            Ok(Ok((arms, d))) => {
+                let mut w = world.clone();
+                if let Err(e) = sim.symbolic.apply(step, &mut w, true) {
+                    sim.error = Some(PlanError::Internal(e));
+                    return unchanged;
+                }
+                match sim.refresh(&w) {
+                    Ok(w) => {
+                        let ms = t.elapsed().as_secs_f64() * 1e3;
+                        sim.report(step, Outcome::Done, &arms, ms, d, None);
+                        ExecReport {
+                            success: true,
+                            world: w,
+                        }
+                    }
+                    Err(e) => {
+                        sim.error = Some(e);
+                        unchanged
+                    }
+                }
+            }
+            Ok(Err(why)) => {
+                tracing::info!("{step} failed: {why}");
+                sim.failure = Some((why, t.elapsed().as_secs_f64() * 1e3));
+                unchanged
+            }
+            Err(e) => {
+                sim.error = Some(e);
+                unchanged
+            }
+        }
+    }
+
+    fn observe(
+        &mut self,
+        _next: &PddlStep,
+        remaining: &[PddlStep],
+        world: &Facts_,
+    ) -> Option<Facts_> {
+        let mut sim = self.0.borrow_mut();
+        sim.remaining = remaining.to_vec();
+        if sim.error.is_some() {
+            return None;
+        }
+        match sim.fire_events().and_then(|changed| {
+            if changed {
+                sim.refresh(world).map(Some)
+            } else {
+                Ok(None)
+            }
+        }) {
+            Ok(w) => w,
+            Err(e) => {
+                sim.error = Some(e);
+                None
+            }
+        }
+    }
+}
+
+impl Repair for Fix<'_, '_> {
+    fn repair(&mut self, ctx: &RepairContext<'_>) -> RepairDecision {
+        let mut sim = self.0.borrow_mut();
+        if sim.error.is_some() {
+            return RepairDecision::Replan;
+        }
+        let (mut why, mut ms) = match &ctx.cause {
+            RepairCause::ActionFailed => sim.failure.take().unwrap_or_default(),
+            RepairCause::FilterViolated(v) => (
+                format!(
+                    "filter facts false: {}",
+                    v.iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                ),
+                0.0,
+            ),
+            RepairCause::PreconditionFalse(r) => (r.clone(), 0.0),
+        };
+        sim.remaining = ctx.remaining.to_vec();
+        let t = Instant::now();
+        let clock = sim.clock;
+        match sim.relay(ctx.step) {
+            Ok(Ok(arms)) => {
+                let mut w = ctx.world.clone();
+                if let Err(e) = sim.symbolic.apply(ctx.step, &mut w, false) {
+                    sim.error = Some(PlanError::Internal(e));
+                    return RepairDecision::Replan;
+                }
+                match sim.refresh(&w) {
+                    Ok(w) => {
+                        ms += t.elapsed().as_secs_f64() * 1e3;
+                        let d = sim.clock - clock;
+                        sim.report(ctx.step, Outcome::Repaired, &arms, ms, d, Some(why));
+                        RepairDecision::Achieved(w)
+                    }
+                    Err(e) => {
+                        sim.error = Some(e);
+                        RepairDecision::Replan
+                    }
+                }
+            }
+            Ok(Err(relay)) => {
+                why = format!("{why}; no arm relay: {relay}");
+                ms += t.elapsed().as_secs_f64() * 1e3;
+                // The same step failing again in the same world: a re-plan would repeat it.
+                let again = sim
+                    .hopeless
+                    .iter()
+                    .any(|(s, w)| s == ctx.step && w == ctx.world);
+                if again {
+                    sim.report(ctx.step, Outcome::Failed, &[], ms, 0.0, Some(why.clone()));
+                    return RepairDecision::Abort(format!(
+                        "{} cannot run or be repaired, and re-planning chose it again: {why}",
+                        ctx.step
+                    ));
+                }
+                sim.hopeless.push((ctx.step.clone(), ctx.world.clone()));
+                sim.report(ctx.step, Outcome::Replanned, &[], ms, 0.0, Some(why));
+                RepairDecision::Replan
+            }
+            Err(e) => {
+                sim.error = Some(e);
+                RepairDecision::Replan
+            }
+        }
+    }
+}
+
+/// Per place of the scenario's `[pddl.places]`, the robots (indices) that reach it at the
+/// scenario's start (the `reachable` test of module `facts`).
+pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<usize>>, RunError> {
+    let spec = scenario
+        .pddl
+        .as_ref()
+        .ok_or_else(|| scen_err(scenario, "pddl", "the scenario has no [pddl] table"))?;
+    let world = Arc::new(scenario.build_world()?);
+    let initial = scenario.initial_state(&world)?;
+    let limits = chain::timing_limits(scenario, &world)?;
+    let reaches = Reaches::estimate(scenario, &world)?;
+    let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
+    let config = scenario.planner.clone();
+    let mut cx = Context {
+        world: &world,
+        scenario_path: scenario.path.clone(),
+        arms: graph.arms.clone(),
+        settings: &scenario.plan,
+        config: &config,
+        limits: &limits,
+        seed: scenario.planner.seed,
+        touch_worlds: HashMap::new(),
+        motion_s: 0.0,
+        meetpoint_s: 0.0,
+        calls: 0,
+    };
+    let mut facts = Facts::new(scenario, spec, Names::default());
+    let mut out = Vec::with_capacity(spec.places.len());
+    for p in 0..spec.places.len() {
+        let mut v = Vec::new();
+        for r in 0..scenario.robots.len() {
+            if facts.reachable(&mut cx, &initial, p, r)? {
+                v.push(r);
+            }
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// The atoms of a conjunctive goal.
+fn goal_atoms(f: &taskplan::pddl::Formula, out: &mut Vec<GroundAtom>) {
+    use taskplan::pddl::{Formula, Term};
+    match f {
+        Formula::And(v) => v.iter().for_each(|x| goal_atoms(x, out)),
+        Formula::Atom(a) => out.push(GroundAtom {
+            pred: a.pred.clone(),
+            args: a
+                .args
+                .iter()
+                .map(|t| match t {
+                    Term::Const(c) | Term::Var(c) => c.clone(),
+                })
+                .collect(),
+        }),
+        _ => {}
+    }
+}
+
+/// Runs the scenario's task layer (see the module docs).
+pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
+    let began = Instant::now();
+    options.planner.validate().map_err(PlanError::from)?;
+    let spec = scenario.pddl.as_ref().ok_or_else(|| {
+        scen_err(
+            scenario,
+            "pddl",
+            "the scenario has no task layer: add a [pddl] table (domain, problem, places, geometric, actions)",
+        )
+    })?;
+    let (domain, problem) = taskplan::cli::load(&spec.domain, &spec.problem)?;
+    let names = check_spec(scenario, spec, &domain, &problem)?;
+    let world = Arc::new(scenario.build_world()?);
+    let initial = scenario.initial_state(&world)?;
+    let limits = chain::timing_limits(scenario, &world)?;
+    let reaches = Reaches::estimate(scenario, &world)?;
+    let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
+    let cx = Context {
+        world: &world,
+        scenario_path: scenario.path.clone(),
+        arms: graph.arms.clone(),
+        settings: &scenario.plan,
+        config: &options.planner,
+        limits: &limits,
+        seed: options.seed,
+        touch_worlds: HashMap::new(),
+        motion_s: 0.0,
+        meetpoint_s: 0.0,
+        calls: 0,
+    };
+    let facts = Facts::new(scenario, spec, Names::new(spec, scenario, &names));
+    let sim = Sim {
+        scenario,
+        spec,
+        cx,
+        reaches,
+        graph,
+        facts,
+        symbolic: SimExecutor::new(&domain, &problem)?,
+        geometric: spec.geometric.iter().map(|g| g.predicate.clone()).collect(),
+        state: initial.clone(),
+        steps: Vec::new(),
+        infos: Vec::new(),
+        entries: Vec::new(),
+        held: HashMap::new(),
+        reports: Vec::new(),
+        pending_events: Vec::new(),
+        fired: vec![false; scenario.events.len()],
+        dispatched: 0,
+        clock: 0.0,
+        remaining: Vec::new(),
+        facts_s: 0.0,
+        failure: None,
+        hopeless: Vec::new(),
+        error: None,
+    };
+    let sim = RefCell::new(sim);
+    // Step-0 events happen before planning; then every place must be reachable by some arm.
+    let init = {
+        let mut s = sim.borrow_mut();
+        let events: Vec<usize> = (0..scenario.events.len())
+            .filter(|&i| scenario.events[i].at == EventTime::Step(0))
+            .collect();
+        if !events.is_empty() {
+            s.dispatched = 0;
+            // fire_events treats step k as due before dispatch k; step 0 only here.
+            for i in 0..scenario.events.len() {
+                if !events.contains(&i) {
+                    s.fired[i] = true;
+                }
+            }
+            s.fire_events()?;
+            for i in 0..scenario.events.len() {
+                if !events.contains(&i) {
+                    s.fired[i] = false;
+                }
+            }
+        }
+        for (p, (name, _)) in spec.places.iter().enumerate() {
+            let state = s.state.clone();
+            let mut any = false;
+            for r in 0..scenario.robots.len() {
+                let Sim { facts, cx, .. } = &mut *s;
+                if facts.reachable(cx, &state, p, r)? {
+                    any = true;
+                    break;
+                }
+            }
+            if !any {
+                return Err(scen_err(
+                    scenario,
+                    format!("pddl.places.{name}"),
+                    "no arm can reach this place (no collision-free IK solution for any object's grasp standing there)",
+                )
+                .into());
+            }
+        }
+        let w0: Facts_ = problem.init.iter().cloned().collect();
+        s.refresh(&w0)?
+    };
+    let mut p0 = problem.clone();
+    p0.init = init.iter().cloned().collect();
+    let mut dispatcher = Dispatcher::new(&domain, &p0);
+    dispatcher.search = options.search.clone();
+    dispatcher.heuristic = options.heuristic.clone();
+    dispatcher.time_limit = options.pddl_time_limit;
+    let t_dispatch = Instant::now();
+    let result = dispatcher.run(&mut Exec(&sim), &mut Fix(&sim))?;
+    let _ = t_dispatch;
+    let mut sim = sim.into_inner();
+    if let Some(e) = sim.error.take() {
+        return Err(e.into());
+    }
+    let (outcome, reason) = match &result.outcome {
+        DispatchOutcome::GoalReached => ("goal_reached".to_owned(), None),
+        DispatchOutcome::Unsolvable(r) => (
+            "failed".to_owned(),
+            Some(format!("no plan from the current world: {r}")),
+        ),
+        DispatchOutcome::OutOfTime => (
+            "failed".to_owned(),
+            Some("the task planner ran out of time".to_owned()),
+        ),
+        DispatchOutcome::TooManyReplans => (
+            "failed".to_owned(),
+            Some(format!("more than {} re-plans", dispatcher.max_replans)),
+        ),
+        DispatchOutcome::TooManyRepairs => (
+            "failed".to_owned(),
+            Some(format!("more than {} repairs", dispatcher.max_repairs)),
+        ),
+        DispatchOutcome::Aborted(r) => ("failed".to_owned(), Some(r.clone())),
+    };
+    if let Some(r) = &reason
+        && let Some(last) = sim.reports.last_mut()
+        && last.outcome == Outcome::Replanned
+    {
+        last.outcome = Outcome::Failed;
+        last.why = Some(format!("{}; {r}", last.why.clone().unwrap_or_default()));
+    }
+    // The goal in the geometric world at the end.
+    let final_world = result.world.clone();
+    let mut goal = Vec::new();
+    goal_atoms(&problem.goal, &mut goal);
+    let goal_false: Vec<String> = goal
+        .iter()
+        .filter(|a| !final_world.contains(a))
+        .map(ToString::to_string)
+        .collect();
+    // The executed schedule, replayed by the validator.
+    let plan_options = PlanOptions {
+        planner: options.planner.clone(),
+        seed: options.seed,
+        sample_dt: 0.05,
+        sequential: false,
+    };
+    let mut stages = Stages {
+        motion_ms: sim.cx.motion_s * 1e3,
+        meetpoint_ms: sim.cx.meetpoint_s * 1e3,
+        ..Stages::default()
+    };
+    stages.ssg_ms = sim.facts_s * 1e3;
+    if sim.infos.is_empty() {
+        sim.infos.push(TaskInfo {
+            object: String::new(),
+            goal: Isometry3::identity(),
+            start_time: 0.0,
+        });
+    }
+    let mut planned = None;
+    for sequential in [false, true] {
+        let (mut plan, _) = schedule_and_assemble(
+            scenario,
+            &world,
+            &initial,
+            &sim.steps,
+            &sim.infos,
+            &sim.entries,
+            &plan_options,
+            &stages,
+            sequential,
+        )?;
+        plan.tasks.retain(|t| !t.object.is_empty());
+        let report = validate(scenario, &plan, &ValidateOptions::default()).map_err(|e| {
+            PlanError::Internal(format!("the executed schedule is not valid input: {e}"))
+        })?;
+        let ok = report.first.is_none();
+        planned = Some((plan, report.first.map(|v| v.to_string())));
+        if ok {
+            break;
+        }
+    }
+    let (mut plan, violation) = planned.expect("scheduled");
+    plan.planning_time_s = began.elapsed().as_secs_f64();
+    let repairs = sim
+        .reports
+        .iter()
+        .filter(|r| r.outcome == Outcome::Repaired)
+        .count();
+    let report = RunReport {
+        scenario: scenario.name.clone(),
+        seed: options.seed,
+        outcome,
+        reason,
+        totals: Totals {
+            planning_ms: began.elapsed().as_secs_f64() * 1e3,
+            execution_s: plan.makespan,
+            repairs,
+            replans: result.plans.saturating_sub(1),
+            actions: sim.reports.len(),
+        },
+        steps: sim.reports,
+        final_check: FinalCheck {
+            goal: goal_false.is_empty(),
+            goal_false,
+            valid: violation.is_none(),
+            violation,
+        },
+    };
+    Ok(Run { report, plan })
+}

@@ -1,0 +1,308 @@
+//! `relay run` end to end on a small planar cell (tests/data/run_planar.toml): the PDDL plan
+//! dispatched on geometry, a moved object repaired by an arm relay, an impossible change
+//! reported as a failure, bad mappings refused before anything runs. Every executed schedule
+//! is replayed by `relay validate`, and where the object ends is checked with kinematics of
+//! the test's own (KDL FK from the URDF), not with the pipeline's code.
+mod common;
+
+use common::*;
+use kinematics::Kinematics;
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use relay::scenario::Scenario;
+use serde_json::Value;
+
+const CELL: &str = "tests/data/run_planar.toml";
+
+fn cell_with(name: &str, extra: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(repo(CELL)).unwrap();
+    // Relative paths of the copy resolve from the temporary directory: make them absolute.
+    let dir = repo("tests/data");
+    let text = text
+        .replace("\"../../", &format!("\"{}/../../", dir.display()))
+        .replace(
+            "\"run_planar.pddl\"",
+            &format!("\"{}/run_planar.pddl\"", dir.display()),
+        );
+    temp_file(name, &format!("{text}\n{extra}\n"))
+}
+
+/// Runs `relay run` with a report and a plan file; returns the output, report and plan.
+fn run(scenario: &str, name: &str) -> (std::process::Output, Value, Value) {
+    let report = temp_file(&format!("{name}.report.json"), "");
+    let plan = temp_file(&format!("{name}.plan.json"), "");
+    std::fs::remove_file(&report).unwrap();
+    std::fs::remove_file(&plan).unwrap();
+    let o = relay(&[
+        "run",
+        scenario,
+        "-o",
+        report.to_str().unwrap(),
+        "--plan",
+        plan.to_str().unwrap(),
+    ]);
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let p: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    // Every executed schedule is checked by the independent validator.
+    let v = relay(&["validate", scenario, plan.to_str().unwrap()]);
+    assert!(v.status.success(), "{}{}", stdout(&v), stderr(&v));
+    (o, r, p)
+}
+
+fn pose(v: &Value) -> Isometry3<f64> {
+    let x: Vec<f64> = serde_json::from_value(v["xyz"].clone()).unwrap();
+    let q: Vec<f64> = serde_json::from_value(v["quat"].clone()).unwrap();
+    Isometry3::from_parts(
+        Translation3::new(x[0], x[1], x[2]),
+        UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
+    )
+}
+
+/// The arm's joints at `t` from the plan's motions (resting between them).
+fn q_at(plan: &Value, arm: &str, t: f64, start: &[f64]) -> Vec<f64> {
+    let mut q = start.to_vec();
+    let mut motions: Vec<&Value> = plan["motions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["arm"] == arm)
+        .collect();
+    motions.sort_by(|a, b| {
+        a["start"]
+            .as_f64()
+            .unwrap()
+            .total_cmp(&b["start"].as_f64().unwrap())
+    });
+    for m in motions {
+        if m["start"].as_f64().unwrap() > t + 1e-12 {
+            continue;
+        }
+        for s in m["trajectory"].as_array().unwrap() {
+            if s["t"].as_f64().unwrap() <= t + 1e-12 {
+                q = serde_json::from_value(s["q"].clone()).unwrap();
+            }
+        }
+    }
+    q
+}
+
+/// Where the plan leaves `object`: at its last detach, the holder's tool pose (KDL FK of the
+/// test's own) times the inverse of its grasp.
+fn released_at(s: &Scenario, plan: &Value, object: &str) -> Vector3<f64> {
+    let ev = plan["grasp_events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .rev()
+        .find(|e| e["object"] == object && e["action"] == "detach")
+        .expect("a release");
+    let arm = ev["arm"].as_str().unwrap();
+    let r = s.robot(arm).unwrap();
+    let q = q_at(
+        plan,
+        arm,
+        ev["t"].as_f64().unwrap(),
+        r.start.as_ref().unwrap(),
+    );
+    let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
+    let tool = r.base * chain.forward(&q).unwrap() * r.tool;
+    (tool * pose(&ev["tool_in_object"]).inverse())
+        .translation
+        .vector
+}
+
+#[test]
+fn the_pddl_plan_runs_on_geometry_and_the_item_ends_on_its_place() {
+    let (o, r, p) = run(CELL, "run_plain");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["outcome"], "goal_reached", "{r:#}");
+    let steps = r["steps"].as_array().unwrap();
+    // pick by left (only it reaches p_a), handover, place by right (only it reaches p_b).
+    let actions: Vec<&str> = steps
+        .iter()
+        .map(|s| s["action"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        actions,
+        [
+            "(pick left o p_a)",
+            "(handover left right o p_m)",
+            "(place right o p_b)"
+        ],
+        "{r:#}"
+    );
+    assert!(steps.iter().all(|s| s["outcome"] == "done"), "{r:#}");
+    assert_eq!(r["final"]["goal"], true);
+    assert_eq!(r["final"]["valid"], true);
+    assert_eq!(r["totals"]["repairs"], 0);
+    // p_b = (0.78, 0.3), 2 cm below the plane, no clearance: the 4 cm cylinder's centre at z 0.
+    let s = Scenario::load(repo(CELL)).unwrap();
+    let at = released_at(&s, &p, "o");
+    assert!((at - Vector3::new(0.78, 0.3, 0.0)).norm() < 5e-3, "{at:?}");
+    // The makespan is that of the executed schedule, no longer than the steps one by one.
+    let sum: f64 = steps
+        .iter()
+        .map(|s| s["execution_s"].as_f64().unwrap())
+        .sum();
+    let makespan = r["totals"]["execution_s"].as_f64().unwrap();
+    assert!(
+        makespan > 0.0 && makespan <= sum + 1e-6,
+        "{makespan} vs {sum}"
+    );
+    assert_eq!(p["makespan"].as_f64().unwrap(), makespan);
+}
+
+#[test]
+fn an_item_moved_out_of_its_arms_reach_is_relayed_back_by_the_other_arm() {
+    // Before the first action someone puts the item on p_c, which only `right` reaches:
+    // `left` cannot pick it (its precondition is false), so right picks it and hands it over.
+    let cell = cell_with(
+        "run_moved.toml",
+        "[[events]]\nstep = 1\nkind = \"move_object\"\ntarget = \"o\"\npose = { xyz = [0.9, 0.1, 0.0] }",
+    );
+    let (o, r, p) = run(cell.to_str().unwrap(), "run_moved");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    let steps = r["steps"].as_array().unwrap();
+    assert_eq!(steps[0]["action"], "(pick left o p_a)");
+    assert_eq!(steps[0]["outcome"], "repaired", "{r:#}");
+    assert_eq!(
+        steps[0]["arms"],
+        serde_json::json!(["right", "left"]),
+        "{r:#}"
+    );
+    assert_eq!(steps[0]["events"][0], "events[0]: move_object o");
+    assert_eq!(r["totals"]["repairs"], 1);
+    assert_eq!(r["totals"]["replans"], 0);
+    assert_eq!(r["final"]["goal"], true);
+    // The move is in the plan file for the validator, and the item still ends on p_b.
+    assert_eq!(p["object_moves"][0]["event"], 0);
+    let s = Scenario::load(&cell).unwrap();
+    let at = released_at(&s, &p, "o");
+    assert!((at - Vector3::new(0.78, 0.3, 0.0)).norm() < 5e-3, "{at:?}");
+    // The relay's first arm took the item where the event put it: its first attach is right's.
+    let first = &p["grasp_events"][0];
+    assert_eq!(
+        (first["arm"].as_str(), first["action"].as_str()),
+        (Some("right"), Some("attach"))
+    );
+
+    // The validator holds the move to its event: moved elsewhere, or while an arm holds the
+    // item, the plan is invalid.
+    let check = |plan: &Value, name: &str, want: &str| {
+        let f = temp_file(name, &serde_json::to_string(plan).unwrap());
+        let v = relay(&[
+            "validate",
+            cell.to_str().unwrap(),
+            f.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(v.status.code(), Some(1), "{}{}", stdout(&v), stderr(&v));
+        assert!(stdout(&v).contains(want), "{}", stdout(&v));
+    };
+    let mut off = p.clone();
+    off["object_moves"][0]["pose"]["xyz"][0] = serde_json::json!(0.95);
+    check(&off, "run_moved_off.json", "is not where events[0] puts it");
+    let mut late = p.clone();
+    let attach = first["t"].as_f64().unwrap();
+    late["object_moves"][0]["t"] = serde_json::json!(attach + 0.01);
+    check(&late, "run_moved_late.json", "while right holds it");
+}
+
+#[test]
+fn an_item_moved_beyond_every_reach_fails_with_the_reason() {
+    let cell = cell_with(
+        "run_gone.toml",
+        "[[events]]\nstep = 1\nkind = \"move_object\"\ntarget = \"o\"\npose = { xyz = [3.0, 3.0, 0.0] }",
+    );
+    let (o, r, _) = run(cell.to_str().unwrap(), "run_gone");
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["outcome"], "failed");
+    assert!(
+        r["reason"]
+            .as_str()
+            .unwrap()
+            .contains("no plan from the current world"),
+        "{r:#}"
+    );
+    let last = r["steps"].as_array().unwrap().last().unwrap();
+    assert_eq!(last["outcome"], "failed");
+    assert!(
+        last["why"]
+            .as_str()
+            .unwrap()
+            .contains("no chain of free arms"),
+        "{last:#}"
+    );
+    assert_eq!(r["final"]["goal"], false);
+    assert_eq!(r["final"]["goal_false"][0], "(grocery_item_at_pos p_b o)");
+    assert!(stderr(&o).contains("run failed"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let (_, _, a) = run(CELL, "run_seed_a");
+    let (_, _, b) = run(CELL, "run_seed_b");
+    assert_eq!(a["motions"], b["motions"]);
+    assert_eq!(a["grasp_events"], b["grasp_events"]);
+}
+
+#[test]
+fn bad_task_layers_are_exit_2_naming_the_key_before_anything_runs() {
+    let base = std::fs::read_to_string(repo(CELL)).unwrap();
+    let cases: [(&str, &str, &str); 5] = [
+        (
+            "is_pos_reachable = { test = \"reachable\", args = [\"place\", \"arm\"] }",
+            "is_pos_reachable = { test = \"reachable\", args = [\"place\", \"arm\"] }\nnope = { test = \"free\", args = [\"arm\"] }",
+            "pddl.geometric.nope: the domain",
+        ),
+        (
+            "handover = { motion = \"handover\", args = [\"giver\", \"taker\", \"object\", \"_\"] }",
+            "",
+            "action 'handover' of the domain has no motion mapping",
+        ),
+        (
+            "p_c = { xyz = [0.9, 0.1, -0.02] }",
+            "p_c = { xyz = [0.9, 0.1, -0.02] }\np_far = { xyz = [3.0, 3.0, -0.02] }",
+            "pddl.places.p_far: no arm can reach this place",
+        ),
+        (
+            "arm_is_free = { test = \"free\", args = [\"arm\"] }",
+            "arm_is_free = { test = \"free\", args = [\"hand\"] }",
+            "pddl.geometric.arm_is_free.args[0]: unknown role 'hand'",
+        ),
+        (
+            "[planner]",
+            "[[events]]\nstep = 1\nkind = \"move_object\"\ntarget = \"ghost\"\npose = { xyz = [0.0, 0.0, 0.0] }\n\n[planner]",
+            "events[0].target: no object 'ghost'",
+        ),
+    ];
+    let dir = repo("tests/data");
+    for (i, (from, to, want)) in cases.iter().enumerate() {
+        assert!(base.contains(from), "case {i}");
+        let text = base
+            .replace(from, to)
+            .replace("\"../../", &format!("\"{}/../../", dir.display()))
+            .replace(
+                "\"run_planar.pddl\"",
+                &format!("\"{}/run_planar.pddl\"", dir.display()),
+            );
+        let f = temp_file(&format!("run_bad_{i}.toml"), &text);
+        let report = temp_file(&format!("run_bad_{i}.json"), "");
+        std::fs::remove_file(&report).unwrap();
+        let o = relay(&["run", f.to_str().unwrap(), "-o", report.to_str().unwrap()]);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "case {i}: {}{}",
+            stdout(&o),
+            stderr(&o)
+        );
+        let e = stderr(&o);
+        assert!(e.contains(want), "case {i}: {e}");
+        assert!(
+            e.contains(f.file_name().unwrap().to_str().unwrap()),
+            "case {i}: {e}"
+        );
+        assert_eq!(e.lines().count(), 1, "case {i}: {e}");
+        assert!(!report.exists(), "case {i}: a report was written");
+    }
+}
