@@ -199,6 +199,10 @@ impl Checker {
                     continue;
                 }
                 any_ik = true;
+                if std::env::var_os("GROCERY_REACH_DEBUG").is_some() {
+                    let pairs = scene.colliding_pairs(robot, &q)?;
+                    eprintln!("{robot} {object} {gname}: {pairs:?}");
+                }
                 if scene.is_valid(robot, &q)? {
                     return Ok(Reach::Yes {
                         object: object.to_owned(),
@@ -355,10 +359,7 @@ fn main() -> anyhow::Result<ExitCode> {
     let objects: Vec<String> = world.object_ids().map(str::to_owned).collect();
     let began = std::time::Instant::now();
     let mut table: BTreeMap<String, BTreeMap<String, Reach>> = BTreeMap::new();
-    let arms: Vec<String> = match &base {
-        Some(_) => vec!["right_arm".into(), "left_arm".into()],
-        None => robots.clone(),
-    };
+    let arms: Vec<String> = robots.clone();
     for (p, pose) in &places {
         let candidates: Vec<String> = match at.get(p) {
             Some(o) => vec![o.clone()],
@@ -441,6 +442,20 @@ fn main() -> anyhow::Result<ExitCode> {
         .filter(|(_, r)| !r.values().any(|x| matches!(x, Reach::Yes { .. })))
         .map(|(p, _)| p)
         .collect();
+    // Places a MOVO arm and a fixed arm both reach: where objects can pass between them
+    // by a place and a pick (a relay also has the meet points in the air).
+    let movo = |a: &str| a == "right_arm" || a == "left_arm";
+    let shared: Vec<&String> = table
+        .iter()
+        .filter(|(_, r)| {
+            let yes = |f: &dyn Fn(&str) -> bool| {
+                r.iter().any(|(a, x)| f(a) && matches!(x, Reach::Yes { .. }))
+            };
+            yes(&|a| movo(a)) && yes(&|a| !movo(a))
+        })
+        .map(|(p, _)| p)
+        .collect();
+    println!("reached by a MOVO arm and a fixed arm: {shared:?}");
     if !unreached.is_empty() {
         println!("reached by no arm: {unreached:?}");
     }
