@@ -14,10 +14,10 @@
 //! it, a collision-free IK solution exists for A's tool at (object pose) · g, with A's hand
 //! allowed to touch that object (the pipeline's `can_hold_at` test), every other arm at its
 //! start. IK runs from the arm's start and from `--seeds` seeded random joint vectors
-//! (default 40), 3 restarts each. A "no" is one of: `far` (the tool's chain-tip target lies
-//! beyond the arm's total link length from its first joint: no IK solution exists at all),
-//! `col` (IK solutions were found, every one collides), `ik` (none was found in all those
-//! tries).
+//! (default 40), 3 restarts each. A cell is the object and grasp that reached, or a "no":
+//! `- far` (every grasp's chain-tip target lies beyond the arm's total link length from its
+//! first joint: no IK solution exists at all), `- col` (IK solutions were found, every one
+//! collides), `- ik` (none was found in all those tries).
 //!
 //! `--base NAME` puts the MOVO (robots `right_arm` and `left_arm`) at the pose NAME of the
 //! bases file and prints the table there. Without it, the seven places of the thesis's
@@ -385,7 +385,7 @@ fn main() -> anyhow::Result<ExitCode> {
     }
     let elapsed = began.elapsed().as_secs_f64();
     // Print: one row per place.
-    let w = 12;
+    let w = 13;
     print!("{:<10}", "place");
     for a in &arms {
         print!(" {a:<w$}");
@@ -409,11 +409,11 @@ fn main() -> anyhow::Result<ExitCode> {
                 Reach::Yes { object, grasp } => {
                     set.push(a.as_str());
                     let short: String = object.chars().take(5).collect();
-                    format!("yes {short}/{grasp}")
+                    format!("{short}/{grasp}")
                 }
-                Reach::Far => "no (far)".to_owned(),
-                Reach::Collides => "no (col)".to_owned(),
-                Reach::NoIk => "no (ik)".to_owned(),
+                Reach::Far => "-  far".to_owned(),
+                Reach::Collides => "-  col".to_owned(),
+                Reach::NoIk => "-  ik".to_owned(),
             };
             print!(" {cell:<w$}");
         }
