@@ -138,7 +138,9 @@ fn wrap_into(q: &mut [f64], lo: &[f64], hi: &[f64]) -> bool {
             *v += TAU;
         }
     }
-    q.iter().zip(lo.iter().zip(hi)).all(|(v, (l, h))| v >= l && v <= h)
+    q.iter()
+        .zip(lo.iter().zip(hi))
+        .all(|(v, (l, h))| v >= l && v <= h)
 }
 
 struct Checker {
@@ -292,7 +294,12 @@ fn main() -> anyhow::Result<ExitCode> {
                 .zip(bounds.lower().iter().zip(bounds.upper()))
                 .map(|((a, b), (l, h))| (a + spread * (b - a) / (h - l)).clamp(*l, *h))
                 .collect();
-            let d: f64 = q.iter().zip(&q0).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+            let d: f64 = q
+                .iter()
+                .zip(&q0)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
             if best.as_ref().is_some_and(|(bd, _)| *bd <= d) {
                 continue;
             }
@@ -308,14 +315,18 @@ fn main() -> anyhow::Result<ExitCode> {
             if let Some(o) = other {
                 sc.set_configuration(o, &mirror)?;
             }
-            if sc.is_valid(r, &q)? && other.is_none_or(|o| sc.is_valid(o, &mirror).unwrap_or(false)) {
+            if sc.is_valid(r, &q)? && other.is_none_or(|o| sc.is_valid(o, &mirror).unwrap_or(false))
+            {
                 best = Some((d, q));
             }
         }
         match best {
             Some((d, q)) => {
                 let q: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
-                println!("{r}: nearest free start {d:.3} rad away: [{}]", q.join(", "));
+                println!(
+                    "{r}: nearest free start {d:.3} rad away: [{}]",
+                    q.join(", ")
+                );
             }
             None => println!("{r}: no free start found"),
         }
@@ -332,7 +343,10 @@ fn main() -> anyhow::Result<ExitCode> {
             if (stand.translation.vector - o.solid.pose.translation.vector).norm() < 1e-3 {
                 let d = stand.rotation.angle_to(&o.solid.pose.rotation);
                 if d > 1e-6 {
-                    bail!("{} stands at {p} turned by {d} rad from the place's yaw", o.solid.id);
+                    bail!(
+                        "{} stands at {p} turned by {d} rad from the place's yaw",
+                        o.solid.id
+                    );
                 }
                 at.insert(p.clone(), o.solid.id.clone());
             }
@@ -449,7 +463,8 @@ fn main() -> anyhow::Result<ExitCode> {
         .iter()
         .filter(|(_, r)| {
             let yes = |f: &dyn Fn(&str) -> bool| {
-                r.iter().any(|(a, x)| f(a) && matches!(x, Reach::Yes { .. }))
+                r.iter()
+                    .any(|(a, x)| f(a) && matches!(x, Reach::Yes { .. }))
             };
             yes(&|a| movo(a)) && yes(&|a| !movo(a))
         })

@@ -6,19 +6,19 @@
   * linear_joint (the torso's prismatic lift, 0 to 0.472 m) is a FIXED joint at a lift of
     0.10 m: its origin z is 0.3938763 + 0.10 = 0.4938763 m; its axis and limits are gone.
 
-  Why: a scenario robot is the chain base_link -> left_ee_link (or -> right_ee_link) of this
-  file, with base_link the URDF root (the chassis centre on the floor). With the lift
-  movable, each arm's chain would hold its own copy of the one torso joint (8 joints, two
-  lifts that could disagree); with it fixed, each chain is the arm's 7 joints and the chassis (base_link), the fixed column (linear_actuator_fixed_link), the upper
-  body (linear_actuator_link) and both arm mounts (left_/right_base_link) are rigid bodies of
-  each arm's robot (motion's World::add_robot takes the base link, the chain's links and
-  links attached to them by fixed joints), so the whole MOVO moves with its base pose (a
-  move_base event or base_steps) instead of leaving static obstacles behind.
-  The 0.10 m lift is movo_tables.toml's (arm mounts 0.8500 m above the floor; tables at 0.75 m
-  put the objects' grasps below the arm mounts). In this file the
-  column (z 0.3262-0.9262 m) and the upper body box (z 0.4701-0.9501 m at this lift) overlap,
-  as the real telescoping torso does; they are rigid to each other (one link group), so the
-  pair is never checked.
+  Why: a scenario robot is the chain base_link -> left_ee_link (or -> right_ee_link) of this file,
+  with base_link the URDF root (the chassis centre on the floor). With the lift movable, each
+  arm's chain would hold its own copy of the one torso joint (8 joints, two lifts that could
+  disagree); with it fixed, each chain is the arm's 7 joints and the chassis (base_link), the
+  fixed column (linear_actuator_fixed_link), the upper body (linear_actuator_link) and both arm
+  mounts (left_/right_base_link) are rigid bodies of each arm's robot (motion's World::add_robot
+  takes the base link, the chain's links and links attached to them by fixed joints), so the whole
+  MOVO moves with its base pose (a move_base event or base_steps) instead of leaving static
+  obstacles behind.
+  The 0.10 m lift is movo_tables.toml's (arm mounts 0.8500 m above the floor; tables at 0.75 m put
+  the objects' grasps below the arm mounts). In this file the column (z 0.3262-0.9262 m) and the
+  upper body box (z 0.4701-0.9501 m at this lift) overlap, as the real telescoping torso does;
+  they are rigid to each other (one link group), so the pair is never checked.
 -->
 <!-- movo.urdf's header (unchanged):
   Kinova MOVO: holonomic base, linear torso lift and two Jaco2 7-DOF spherical-wrist arms, written
