@@ -15,8 +15,8 @@
   takes the base link, the chain's links and links attached to them by fixed joints), so the whole
   MOVO moves with its base pose (a move_base event or base_steps) instead of leaving static
   obstacles behind.
-  The 0.10 m lift is movo_tables.toml's (arm mounts 0.8500 m above the floor; tables at 0.75 m put
-  the objects' grasps below the arm mounts). In this file the column (z 0.3262-0.9262 m) and the
+  The 0.10 m lift is movo_tables.toml's (arm mounts 0.8500 m above the floor; with grocery.toml's
+  tables at 0.75 m the grasps are at z 0.83-0.98 m, within 0.13 m of the mounts' height). In this file the column (z 0.3262-0.9262 m) and the
   upper body box (z 0.4701-0.9501 m at this lift) overlap, as the real telescoping torso does;
   they are rigid to each other (one link group), so the pair is never checked.
 -->
