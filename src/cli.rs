@@ -41,6 +41,8 @@ pub enum Command {
     /// Plan the scenario's PDDL problem and dispatch it through a kinematic simulation: events
     /// happen, failed actions are repaired by an arm relay; `--json` report.
     Run(cmd::run::RunArgs),
+    /// Generate random case-study problems (`gen grocery`: items, target, change).
+    Gen(cmd::generate::GenArgs),
     /// Replay a plan file with every arm moving at once and check it: collisions, joint and
     /// velocity limits, grasps, objects at their goals (exit 1 on the first violation).
     Validate(cmd::validate::ValidateArgs),
@@ -73,6 +75,7 @@ pub fn main() -> ExitCode {
         Command::Ssg(args) => cmd::ssg::run(args),
         Command::Validate(args) => cmd::validate::run(args),
         Command::Run(args) => cmd::run::run(args),
+        Command::Gen(args) => cmd::generate::run(args),
     };
     match result {
         Ok(code) => code,

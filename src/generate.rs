@@ -20,7 +20,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use crate::run::facts::stand_pose;
-use crate::run::{RunError, place_reach};
+use crate::run::{RunError, place_clear, place_reach};
 use crate::scenario::{ActionMotion, Role, Scenario, ScenarioError};
 
 /// What changes after planning.
@@ -172,8 +172,20 @@ pub fn grocery(
             )
         })?;
 
+    // Only places where any item stands clear of the robots at their starts.
+    let clear = place_clear(template)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut order: Vec<usize> = (0..spec.places.len()).collect();
+    let mut order: Vec<usize> = (0..spec.places.len()).filter(|&p| clear[p]).collect();
+    if order.len() < objects + 2 {
+        return Err(bad(
+            template,
+            "pddl.places",
+            format!(
+                "{} places are clear of the robots at their starts: too few for {objects} items and two free places",
+                order.len()
+            ),
+        ));
+    }
     order.shuffle(&mut rng);
     let item_places: Vec<usize> = order[..objects].to_vec();
     let free: Vec<usize> = order[objects..].to_vec();
@@ -212,9 +224,11 @@ pub fn grocery(
     table.remove("tasks");
     table.insert("name".into(), toml::Value::String(name.clone()));
     if let Some(toml::Value::Table(p)) = table.get_mut("pddl") {
+        let domain = std::fs::canonicalize(&spec.domain)
+            .map_err(|e| bad(template, "pddl.domain", e.to_string()))?;
         p.insert(
             "domain".into(),
-            toml::Value::String(abs(&dir, &spec.domain).display().to_string()),
+            toml::Value::String(domain.display().to_string()),
         );
         p.insert(
             "problem".into(),

@@ -40,6 +40,8 @@ pub enum BenchWhat {
     Motion(MotionBenchArgs),
     /// The whole `relay plan` pipeline on scenarios with tasks.
     Plan(super::bench_plan::PlanBenchArgs),
+    /// `relay run` on random grocery problems per change kind and item count (thesis Fig. 5.13).
+    Grocery(super::bench_grocery::GroceryBenchArgs),
 }
 
 /// Arguments of `relay bench motion`.
@@ -94,6 +96,7 @@ pub fn run(args: &BenchArgs) -> CmdResult {
     match &args.what {
         BenchWhat::Motion(m) => motion(m),
         BenchWhat::Plan(p) => super::bench_plan::run(p),
+        BenchWhat::Grocery(g) => super::bench_grocery::run_bench(g),
     }
 }
 

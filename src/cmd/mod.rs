@@ -1,6 +1,8 @@
 //! One module per subcommand.
 pub mod bench;
+pub mod bench_grocery;
 pub mod bench_plan;
+pub mod generate;
 pub mod joints;
 pub mod meetpoint;
 pub mod motion;

@@ -489,6 +489,22 @@ pub(crate) fn can_hold_at(
     Ok(false)
 }
 
+/// Whether arm `r` can put `object` down at `goal` holding it with `g`: it can hold it there
+/// and above it (backed off along the grasp's approach axis), as the place leg needs.
+pub(crate) fn can_place(
+    cx: &mut Context<'_>,
+    state: &State,
+    r: usize,
+    object: usize,
+    goal: &Isometry3<f64>,
+    g: &Grasp,
+) -> Result<bool, PlanError> {
+    let above =
+        goal * g.pose * Translation3::new(0.0, 0.0, -cx.settings.approach) * g.pose.inverse();
+    Ok(can_hold_at(cx, state, r, object, goal, Some(g))?
+        && can_hold_at(cx, state, r, object, &above, Some(g))?)
+}
+
 /// Plans task `task` (object `object`, goal `goal`) through `chain` from `state`: every
 /// grasp assignment in turn, and at each handover the meet points in order, until one set of
 /// legs is complete. Steps are numbered from `offset`.
@@ -530,7 +546,7 @@ pub(crate) fn plan_task(
             let mut good = Vec::new();
             let mut rest = Vec::new();
             for g in options.iter().take(grasps.len()) {
-                if can_hold_at(cx, state, chain[0], object, then, Some(g))? {
+                if can_place(cx, state, chain[0], object, then, g)? {
                     good.push(g.clone());
                 } else {
                     rest.push(g.clone());
@@ -583,7 +599,6 @@ fn legs(
     if !holding && let Err(f) = pick(b, chain[0], &grasps[0], keeps)? {
         return Ok(Err(f));
     }
-    let approach = b.cx.settings.approach;
 
     // 2. Handovers.
     let mut meet_points = Vec::new();
@@ -607,7 +622,7 @@ fn legs(
             let mut good = Vec::new();
             let mut rest = Vec::new();
             for g in candidates {
-                if can_hold_at(b.cx, &b.state, taker, b.object, then, Some(g))? {
+                if can_place(b.cx, &b.state, taker, b.object, then, g)? {
                     good.push(g);
                 } else {
                     rest.push(g);
@@ -619,13 +634,7 @@ fn legs(
         for g_taker in candidates {
             // The last taker must be able to hold it at the goal and above it (backed off).
             if let (true, Finish::Place(goal)) = (last_taker, finish) {
-                let above = goal
-                    * g_taker.pose
-                    * Translation3::new(0.0, 0.0, -approach)
-                    * g_taker.pose.inverse();
-                if !(can_hold_at(b.cx, &b.state, taker, b.object, goal, Some(g_taker))?
-                    && can_hold_at(b.cx, &b.state, taker, b.object, &above, Some(g_taker))?)
-                {
+                if !can_place(b.cx, &b.state, taker, b.object, goal, g_taker)? {
                     why.push(format!(
                         "{} cannot place with grasp '{}'",
                         b.cx.robot(taker),

@@ -2,9 +2,9 @@
 //!
 //! - `reachable(place, arm)`: for some object of the scenario (one of each shape and grasp
 //!   set) standing at the place, the arm has a collision-free IK solution for one of its
-//!   grasps, the hand allowed to touch it — with the arm's base where it is now, the other arms
-//!   at their scenario start (idle arms in the way retreat when motions are planned) and no
-//!   other object in the scene. It changes only when a base moves, so it is cached until then.
+//!   grasps, the hand allowed to touch it — with the arm's base where it is now, against the
+//!   static obstacles only (idle arms in the way retreat when motions are planned; other
+//!   objects are moved). It changes only when the arm's base moves: cached until then.
 //! - `at(place, object)`: the object rests (no arm holds it) with its origin within the
 //!   tolerance of where it stands at the place ([`stand_pose`]).
 //! - `empty(place)` / `occupied(place)`: whether any object rests at the place.
@@ -119,9 +119,9 @@ impl<'s> Facts<'s> {
         }
     }
 
-    /// Forgets the reachability cache (a base moved).
-    pub fn bases_moved(&mut self) {
-        self.reach.clear();
+    /// Forgets the reachability of robots `moved` (their bases moved).
+    pub fn bases_moved(&mut self, moved: &[usize]) {
+        self.reach.retain(|(_, r), _| !moved.contains(r));
     }
 
     /// Where object `o` stands at place `p`.
@@ -145,20 +145,38 @@ impl<'s> Facts<'s> {
             return Ok(b);
         }
         let world = cx.world.clone();
-        // The probe state: bases where they are now, every arm at its start, every object
-        // out of the way (far below the floor, apart).
+        // The probe state: the arm where its base is now, at its start; every other arm and
+        // every object out of the way (far below the floor, apart) — idle arms in the way
+        // retreat when motions are planned, so reach is the arm's and the static world's.
         let mut probe = self.scenario.initial_state(&world)?;
-        for id in world.robot_ids() {
-            probe.set_base_pose(&world, id, state.base_pose(&world, id)?)?;
+        for (k, id) in world.robot_ids().enumerate() {
+            let pose = if k == r {
+                state.base_pose(&world, id)?
+            } else {
+                Isometry3::translation(-1000.0 - 10.0 * k as f64, 0.0, -1000.0)
+            };
+            probe.set_base_pose(&world, id, pose)?;
         }
         for (k, o) in self.scenario.objects.iter().enumerate() {
             let away = Isometry3::translation(1000.0 + 10.0 * k as f64, 0.0, -1000.0);
             probe.set_object_pose(&world, &o.solid.id, away)?;
         }
         let mut ok = false;
+        let reach = cx.arms[r].reach;
         for &o in &self.probes {
-            self.reach_tests += 1;
             let pose = self.stand(o, p);
+            // No IK where every grasp's tool lies well outside the arm's reach sphere (the
+            // smallest ball round 3000 sampled tool positions: 10 % and 2 cm of slack for
+            // the extremes sampling misses).
+            let bound = reach.radius * 1.1 + 0.02;
+            let near = self.scenario.objects[o].grasps.iter().any(|(_, g)| {
+                let tool = (pose * g).translation.vector;
+                (tool - reach.centre.coords).norm() <= bound
+            });
+            if !near {
+                continue;
+            }
+            self.reach_tests += 1;
             if can_hold_at(cx, &probe, r, o, &pose, None)? {
                 ok = true;
                 break;

@@ -656,7 +656,10 @@ impl<'a> Sim<'a> {
                     }
                 }
                 for &b in &neighbours[last] {
-                    if !path.contains(&b) && next.len() < 10_000 {
+                    // A simple path, or back to its first arm to end a regrasp (the holder
+                    // hands the object on and takes it back with another grasp).
+                    let regrasp = b == path[0] && path.len() >= 2 && goal(b);
+                    if (!path.contains(&b) || regrasp) && next.len() < 10_000 {
                         let mut p = path.clone();
                         p.push(b);
                         next.push(p);
@@ -783,7 +786,8 @@ impl<'a> Sim<'a> {
                     }
                     self.graph = self.graph_now()?;
                     self.cx.arms = self.graph.arms.clone();
-                    self.facts.bases_moved();
+                    let moved: Vec<usize> = bases.iter().map(|(k, _)| *k).collect();
+                    self.facts.bases_moved(&moved);
                     (
                         bases,
                         Vec::new(),
@@ -1036,6 +1040,42 @@ pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<usize>>, RunError> {
             }
         }
         out.push(v);
+    }
+    Ok(out)
+}
+
+/// Per place of the scenario's `[pddl.places]`: whether every object of the scenario could
+/// stand there without touching a robot at its start (the others out of the way).
+pub fn place_clear(scenario: &Scenario) -> Result<Vec<bool>, RunError> {
+    let spec = scenario
+        .pddl
+        .as_ref()
+        .ok_or_else(|| scen_err(scenario, "pddl", "the scenario has no [pddl] table"))?;
+    let world = Arc::new(scenario.build_world()?);
+    let mut state = scenario.initial_state(&world)?;
+    for (k, o) in scenario.objects.iter().enumerate() {
+        let away = Isometry3::translation(1000.0 + 10.0 * k as f64, 0.0, -1000.0);
+        state
+            .set_object_pose(&world, &o.solid.id, away)
+            .map_err(PlanError::from)?;
+    }
+    let mut out = Vec::with_capacity(spec.places.len());
+    for (_, place) in &spec.places {
+        let mut clear = true;
+        for o in &scenario.objects {
+            let mut st = state.clone();
+            let pose = facts::stand_pose(place, &o.solid.geometry, spec.clearance);
+            st.set_object_pose(&world, &o.solid.id, pose)
+                .map_err(PlanError::from)?;
+            let scene = motion::scene::Scene::new(world.clone(), st).map_err(PlanError::from)?;
+            for r in world.robot_ids() {
+                let q = scene.configuration(r).map_err(PlanError::from)?.to_vec();
+                if !scene.is_valid(r, &q).map_err(PlanError::from)? {
+                    clear = false;
+                }
+            }
+        }
+        out.push(clear);
     }
     Ok(out)
 }
