@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Relay builds against, if any is missing (idempotent).
 #   OMPL 1.5.2 (libompl-dev), Orocos KDL 1.5.1 (liborocos-kdl-dev), Eigen, libclang for bindgen,
-#   pkg-config and a C++17 compiler.
+#   pkg-config and a C++17 compiler; SQLite (libsqlite3-dev) for rusqlite's Planner Arena
+#   databases, and OMPL's own ompl_benchmark_statistics (ompl-demos, with python3-matplotlib),
+#   which tests/arena.rs runs on them.
 set -euo pipefail
-packages=(libompl-dev liborocos-kdl-dev libeigen3-dev libclang-dev pkg-config g++)
+packages=(libompl-dev liborocos-kdl-dev libeigen3-dev libclang-dev pkg-config g++ libsqlite3-dev ompl-demos)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,6 +1,7 @@
 //! Relay: plans pick-and-place work for teams of robot arms sharing a workspace.
 #![forbid(unsafe_code)]
 
+pub mod arena;
 pub mod graph;
 pub mod pipeline;
 pub mod planfile;

@@ -2,7 +2,8 @@
 //! scenario's queries (or seeded random valid queries when it lists none), and the collision
 //! checks per second of its scene. Every returned path is re-checked at a quarter of the
 //! scene's edge resolution, or at [`FINE_RECHECK`] if that is finer; a path that fails the
-//! re-check counts as a failure.
+//! re-check counts as a failure. `--arena OUT.db` also writes every run to a Planner Arena
+//! database (see [`relay::arena`] and the `runs` columns in `arena_run`).
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,7 +12,6 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
-use indicatif::{ProgressBar, ProgressStyle};
 use motion::scene::collision_checks_on_this_thread;
 use motion_bench::stats::percentile;
 use motion_bench::{Mode, MultiQuery, QuerySpace, compare_modes_in, compare_modes_on};
@@ -22,6 +22,7 @@ use motion::scene::{Scene, plan_joint_motion};
 use motion::{MotionCheck, PlannerConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use relay::arena::{ArenaWriter, Experiment, PlannerRuns, Run, Status, Value};
 use relay::scenario::{QueryGoal, Scenario};
 
 use crate::exit::CmdResult;
@@ -80,6 +81,12 @@ pub struct MotionBenchArgs {
     /// "median_ms"}}`.
     #[arg(long)]
     pub json: bool,
+    /// Also write every run to this Planner Arena database (OMPL's benchmark schema: one
+    /// experiment for the scenario, one planner configuration per `--planner`, one row of
+    /// `runs` per query; replaced if it exists, written whole or not at all). Not with
+    /// `--arms`.
+    #[arg(long, value_name = "OUT.db")]
+    pub arena: Option<PathBuf>,
 }
 
 /// One query: robot, start and joint goal.
@@ -214,6 +221,13 @@ fn scenario_queries(scenario: &Scenario, ids: &[&str]) -> anyhow::Result<Vec<Mul
 }
 
 fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
+    if let Some(db) = &args.arena {
+        bail!(
+            "{}: --arena is not written with --arms (multi-arm modes are not OMPL planner \
+             runs); drop one of them",
+            db.display()
+        );
+    }
     let scenario = Scenario::load(&args.scenario)?;
     let file = args.scenario.display();
     if scenario.robots.len() < arms {
@@ -293,6 +307,10 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
     if let Some(arms) = args.arms {
         return multi(args, usize::from(arms));
     }
+    // An unwritable database is bad input before anything is timed.
+    let mut arena = args.arena.as_deref().map(ArenaWriter::create).transpose()?;
+    let date = relay::arena::utc_now();
+    let began = Instant::now();
     let scenario = Scenario::load(&args.scenario)?;
     let scene = Arc::new(scenario.build_scene()?);
     let queries = queries(&scenario, &scene, args.seed)?;
@@ -304,17 +322,15 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
     let fine = (scene.world().edge_resolution() / 4.0).min(FINE_RECHECK);
     let checks_per_s = checks_per_second(&scene, &queries[0].robot, args.checks, args.seed)?;
     let mut out = std::io::stdout().lock();
+    let mut planner_runs = Vec::new();
     for name in &planners {
         let mut config: PlannerConfig = scenario.planner.clone();
         retarget(&mut config, name, scene.world().dof(&queries[0].robot)?)?;
         if let Some(t) = args.time_limit {
             config.time_limit = t;
         }
-        let bar = ProgressBar::new(args.queries as u64).with_style(
-            ProgressStyle::with_template("{msg} {bar:30} {pos}/{len} [{elapsed}]")
-                .expect("a valid template"),
-        );
-        bar.set_message(name.clone());
+        let bar = super::progress::bar(args.queries, name.clone(), args.json);
+        let mut runs = Vec::with_capacity(if arena.is_some() { args.queries } else { 0 });
         let mut times = Vec::with_capacity(args.queries);
         let mut solved = 0usize;
         let mut states_checked = 0u64;
@@ -327,8 +343,10 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
             let solution = plan_joint_motion(&scene, &q.robot, &q.start, &q.goal, &config)
                 .with_context(|| format!("{}: [planner]", scenario.path.display()))?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
-            passes += collision_checks_on_this_thread() - before;
+            let collision_checks = collision_checks_on_this_thread() - before;
+            passes += collision_checks;
             states_checked += solution.stats.state_checks;
+            let mut correct = None;
             if let Some(path) = solution.outcome.exact_path() {
                 let ok = path.states().zip(path.states().skip(1)).all(|(a, b)| {
                     matches!(
@@ -336,16 +354,31 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
                         Ok(MotionCheck::Valid)
                     )
                 });
+                correct = Some(ok);
                 if ok {
                     solved += 1;
                 } else {
                     tracing::warn!(planner = %name, query = i, "path fails the fine re-check");
                 }
             }
+            if arena.is_some() {
+                runs.push(arena_run(
+                    ms,
+                    &solution,
+                    correct,
+                    collision_checks,
+                    i % queries.len(),
+                ));
+            }
             times.push(ms);
             bar.inc(1);
         }
         bar.finish_and_clear();
+        planner_runs.push(PlannerRuns {
+            name: arena_planner_name(name),
+            settings: arena_settings(&config),
+            runs,
+        });
         times.sort_by(f64::total_cmp);
         let median = percentile(&times, 0.5);
         let p95 = percentile(&times, 0.95);
@@ -376,5 +409,114 @@ fn motion(args: &MotionBenchArgs) -> CmdResult {
         }
     }
     out.flush()?;
+    if let Some(mut db) = arena.take() {
+        let robot = &queries[0].robot;
+        let setup = format!(
+            "relay bench motion {}\nrobot {robot}, {} queries in turn ({}), run i with seed \
+             {} + i\nedge resolution {} rad, paths re-checked at {fine} rad\n",
+            args.scenario.display(),
+            queries.len(),
+            if scenario.queries.is_empty() {
+                "seeded random valid start/goal pairs"
+            } else {
+                "the scenario's [[queries]]"
+            },
+            args.seed,
+            scene.world().edge_resolution(),
+        );
+        db.add_experiment(&Experiment {
+            name: scenario.name.clone(),
+            totaltime: began.elapsed().as_secs_f64(),
+            timelimit: args.time_limit.unwrap_or(scenario.planner.time_limit),
+            memorylimit: 0.0,
+            runcount: args.queries as i64,
+            version: arena_version(),
+            hostname: relay::arena::hostname(),
+            cpuinfo: relay::arena::cpu_info(),
+            date,
+            seed: args.seed.to_string(),
+            setup,
+            planners: planner_runs,
+        })?;
+        db.finish()?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One query's row of `runs`: `time` (s, the wall time the JSON's median and p95 are over),
+/// `solved` (an exact path that passed the fine re-check: the JSON's success; unlike OMPL's
+/// `solved`, an approximate solution is not solved), `approximate_solution`,
+/// `correct_solution` (the re-check of an exact path), `solution_length` (joint space, rad)
+/// and `solution_segments` of the exact or approximate path, `status` (OMPL's
+/// `PlannerStatus`), `solve_time` (inside OMPL's `solve`) and `postprocess_time` (s, both
+/// within `time`), `state_checks`, `collision_checks`, and `query` (the index of the query in
+/// turn). Run `i` of a planner used seed `experiments.seed + i`.
+fn arena_run(
+    ms: f64,
+    solution: &motion::Solution,
+    correct: Option<bool>,
+    collision_checks: u64,
+    query: usize,
+) -> Run {
+    let path = match &solution.outcome {
+        motion::PlanOutcome::Exact(p) | motion::PlanOutcome::Approximate { path: p, .. } => Some(p),
+        _ => None,
+    };
+    let int = |n: u64| Value::Integer(i64::try_from(n).ok());
+    Run::default()
+        .with("time", Value::Real(Some(ms / 1e3)))
+        .with("solved", Value::Boolean(Some(correct == Some(true))))
+        .with(
+            "approximate_solution",
+            Value::Boolean(Some(matches!(
+                solution.outcome,
+                motion::PlanOutcome::Approximate { .. }
+            ))),
+        )
+        .with("correct_solution", Value::Boolean(correct))
+        .with("solution_length", Value::Real(path.map(|p| p.length())))
+        .with(
+            "solution_segments",
+            Value::Integer(path.map(|p| p.len().saturating_sub(1) as i64)),
+        )
+        .with("status", Status::of(&solution.outcome).value())
+        .with(
+            "solve_time",
+            Value::Real(Some(solution.stats.planning_time.as_secs_f64())),
+        )
+        .with(
+            "postprocess_time",
+            Value::Real(Some(solution.stats.postprocess_time.as_secs_f64())),
+        )
+        .with("state_checks", int(solution.stats.state_checks))
+        .with("collision_checks", int(collision_checks))
+        .with("query", Value::Integer(Some(query as i64)))
+}
+
+/// OMPL's name for a planner in a benchmark log (`geometric_RRTConnect`); Relay's own
+/// `AStarGrid` keeps its name.
+pub(crate) fn arena_planner_name(name: &str) -> String {
+    if name == "AStarGrid" {
+        name.to_owned()
+    } else {
+        format!("geometric_{name}")
+    }
+}
+
+/// A planner configuration's settings: its parameters, time limit and simplification.
+pub(crate) fn arena_settings(config: &PlannerConfig) -> Vec<(String, String)> {
+    let mut s: Vec<(String, String)> = config
+        .params
+        .iter()
+        .map(|(k, v)| (k.clone(), v.to_string()))
+        .collect();
+    s.push(("time_limit".into(), config.time_limit.to_string()));
+    s.push(("simplify".into(), config.simplify.to_string()));
+    s
+}
+
+/// The `version` of Relay's experiments: Relay's and OMPL's versions.
+pub(crate) fn arena_version() -> String {
+    let (a, b, c) = motion::ompl_version();
+    format!("Relay {} (OMPL {a}.{b}.{c})", env!("CARGO_PKG_VERSION"))
 }

@@ -1,15 +1,17 @@
 //! `relay bench plan SCENARIO... [--runs N] [--seed S] [--json]`: the whole pipeline, load to
 //! validated plan, run `N` times per scenario with seeds `S, S+1, ...`; per scenario the
 //! success rate, median and p95 wall time, the median of each stage and of the makespan.
+//! `--arena OUT.db` also writes every run to a Planner Arena database: one experiment per
+//! scenario (see [`relay::arena`] and the `runs` columns in `arena_run`).
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use motion_bench::stats::{median, percentile};
-use relay::pipeline::{PlanError, PlanOptions, plan};
+use relay::arena::{ArenaWriter, Experiment, PlannerRuns, Run, Value};
+use relay::pipeline::{PlanError, PlanOptions, Planned, plan};
 use relay::scenario::Scenario;
 
 use crate::exit::CmdResult;
@@ -35,10 +37,18 @@ pub struct PlanBenchArgs {
     /// "schedule_ms","validate_ms"},"makespan_s"}}` (medians over the successful runs).
     #[arg(long)]
     pub json: bool,
+    /// Also write every run to this Planner Arena database (OMPL's benchmark schema: one
+    /// experiment per scenario, its planner as the planner configuration, one row of `runs`
+    /// per run with the task-level columns; replaced if it exists, written whole or not at
+    /// all).
+    #[arg(long, value_name = "OUT.db")]
+    pub arena: Option<PathBuf>,
 }
 
 /// Runs `relay bench plan`.
 pub fn run(args: &PlanBenchArgs) -> CmdResult {
+    // An unwritable database is bad input before anything is timed.
+    let mut arena = args.arena.as_deref().map(ArenaWriter::create).transpose()?;
     let mut out = std::io::stdout().lock();
     for path in &args.scenarios {
         // Bad input is an error before anything is timed.
@@ -49,15 +59,11 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
                 path.display()
             );
         }
-        let bar = if args.json {
-            ProgressBar::hidden()
-        } else {
-            ProgressBar::new(args.runs as u64).with_style(
-                ProgressStyle::with_template("{msg} {bar:30} {pos}/{len} [{elapsed}]")
-                    .expect("a valid template"),
-            )
-        };
-        bar.set_message(scenario.name.clone());
+        let date = relay::arena::utc_now();
+        let began = Instant::now();
+        let bar = super::progress::bar(args.runs, scenario.name.clone(), args.json);
+        let mut runs = Vec::new();
+        let mut config = None;
         let mut times = Vec::new();
         let mut stages: [Vec<f64>; 5] = Default::default();
         let mut makespans = Vec::new();
@@ -74,8 +80,12 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
                 options.planner.name = p.clone();
                 options.planner.params.clear();
             }
+            config.get_or_insert_with(|| options.planner.clone());
             let result = plan(&scenario, &options);
             let ms = t.elapsed().as_secs_f64() * 1e3;
+            if arena.is_some() {
+                runs.push(arena_run(ms, result.as_ref().ok()));
+            }
             match result {
                 Ok(p) => {
                     solved += 1;
@@ -100,6 +110,32 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
             bar.inc(1);
         }
         bar.finish_and_clear();
+        if let (Some(db), Some(config)) = (arena.as_mut(), &config) {
+            db.add_experiment(&Experiment {
+                name: scenario.name.clone(),
+                totaltime: began.elapsed().as_secs_f64(),
+                timelimit: config.time_limit,
+                memorylimit: 0.0,
+                runcount: args.runs as i64,
+                version: super::bench::arena_version(),
+                hostname: relay::arena::hostname(),
+                cpuinfo: relay::arena::cpu_info(),
+                date,
+                seed: args.seed.to_string(),
+                setup: format!(
+                    "relay bench plan {}\n{} tasks, run i with seed {} + i; time limit per \
+                     motion query\n",
+                    path.display(),
+                    scenario.tasks.len(),
+                    args.seed
+                ),
+                planners: vec![PlannerRuns {
+                    name: super::bench::arena_planner_name(&config.name),
+                    settings: super::bench::arena_settings(config),
+                    runs: std::mem::take(&mut runs),
+                }],
+            })?;
+        }
         let m = |v: &[f64]| {
             if v.is_empty() {
                 f64::NAN
@@ -133,6 +169,7 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
                 "makespan_s": m(&makespans),
             });
             crate::json::line(&mut out, "bench_plan", data)?;
+            out.flush()?;
         } else {
             writeln!(
                 out,
@@ -152,5 +189,33 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
             )?;
         }
     }
+    out.flush()?;
+    if let Some(db) = arena {
+        db.finish()?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One run's row of `runs`: `time` (s, load to validated plan, as the JSON's median and p95,
+/// which are over the solved runs only), `solved` (a validated plan of every task), the
+/// task-level `makespan` (s), `handovers` (meet points over all tasks), `tasks`, and the stage
+/// times `ssg_time`, `meetpoint_time`, `motion_time`, `schedule_time`, `validate_time` (s);
+/// NULL where the run has no plan. Run `i` used seed `experiments.seed + i`.
+fn arena_run(ms: f64, planned: Option<&Planned>) -> Run {
+    let p = planned.map(|p| &p.plan);
+    let stage = |f: fn(&relay::planfile::Stages) -> f64| Value::Real(p.map(|p| f(&p.stages) / 1e3));
+    Run::default()
+        .with("time", Value::Real(Some(ms / 1e3)))
+        .with("solved", Value::Boolean(Some(p.is_some())))
+        .with("makespan", Value::Real(p.map(|p| p.makespan)))
+        .with(
+            "handovers",
+            Value::Integer(p.map(|p| p.tasks.iter().map(|t| t.meet_points.len() as i64).sum())),
+        )
+        .with("tasks", Value::Integer(p.map(|p| p.tasks.len() as i64)))
+        .with("ssg_time", stage(|s| s.ssg_ms))
+        .with("meetpoint_time", stage(|s| s.meetpoint_ms))
+        .with("motion_time", stage(|s| s.motion_ms))
+        .with("schedule_time", stage(|s| s.schedule_ms))
+        .with("validate_time", stage(|s| s.validate_ms))
 }

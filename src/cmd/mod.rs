@@ -8,5 +8,6 @@ pub mod pddl;
 pub mod plan;
 pub mod plan_svg;
 pub mod planners;
+pub mod progress;
 pub mod ssg;
 pub mod validate;

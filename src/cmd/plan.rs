@@ -63,7 +63,19 @@ pub fn run(args: &PlanArgs) -> CmdResult {
         options.planner.time_limit = t;
     }
     options.sequential = args.sequential;
-    let planned = match plan(&scenario, &options) {
+    // The pipeline plans every task in one call: a spinner with the elapsed time (on a
+    // terminal, not under --json), not a bar over tasks.
+    let spinner = super::progress::spinner(
+        format!(
+            "{}: planning {} task(s)",
+            scenario.name,
+            scenario.tasks.len()
+        ),
+        args.json,
+    );
+    let result = plan(&scenario, &options);
+    spinner.finish_and_clear();
+    let planned = match result {
         Ok(p) => p,
         Err(PlanError::Infeasible(why)) => {
             eprintln!("no plan: {}: {why}", args.scenario.display());
