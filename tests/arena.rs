@@ -349,6 +349,8 @@ fn bench_motion_arena_has_the_scripts_schema_planner_arenas_reads_and_its_json_n
             }
         }
     }
+    drop(conn);
+    std::fs::remove_dir_all(&d).unwrap();
 }
 
 /// OMPL's own tooling: Debian's `ompl_benchmark_statistics` (package `ompl-demos`, installed by
@@ -408,6 +410,114 @@ fn ompl_benchmark_statistics_reads_plots_and_dumps_a_relay_database() {
     let ours = views(&before);
     assert_eq!(ours.len(), 2);
     assert_eq!(ours, views(&std::fs::read(&db).unwrap()));
+
+    // The same results as an OMPL benchmark log, read by the script into a database of its
+    // own: the same tables, columns (run properties included) and types, the same rows.
+    let log = d.join("shelves.log");
+    std::fs::write(&log, ompl_log(&Connection::open(&db).unwrap())).unwrap();
+    let theirs = d.join("theirs.db");
+    let o = Command::new(script)
+        .args(["-d", theirs.to_str().unwrap(), log.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ours, theirs) = (
+        Connection::open(&db).unwrap(),
+        Connection::open(&theirs).unwrap(),
+    );
+    assert_eq!(schema_lines(&ours, None), schema_lines(&theirs, None));
+    for query in [
+        "SELECT * FROM runs ORDER BY id",
+        "SELECT * FROM plannerConfigs ORDER BY id",
+        "SELECT * FROM enums ORDER BY name, value",
+        "SELECT id, name, totaltime, timelimit, memorylimit, runcount, hostname, date, seed, \
+         setup FROM experiments",
+    ] {
+        assert_eq!(rows(&ours, query), rows(&theirs, query), "{query}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Every row of `query`.
+fn rows(conn: &Connection, query: &str) -> Vec<Vec<rusqlite::types::Value>> {
+    let mut s = conn.prepare(query).unwrap();
+    let n = s.column_count();
+    s.query_map([], |r| (0..n).map(|i| r.get(i)).collect())
+        .unwrap()
+        .map(Result::unwrap)
+        .collect()
+}
+
+/// The database's one experiment as the benchmark log OMPL 1.5.2's `Benchmark::saveResultsToStream`
+/// writes (the format `ompl_benchmark_statistics` parses).
+fn ompl_log(conn: &Connection) -> String {
+    use rusqlite::types::Value as V;
+    use std::fmt::Write as _;
+    let text = |v: &V| match v {
+        V::Null => String::new(),
+        V::Integer(i) => i.to_string(),
+        V::Real(x) => x.to_string(),
+        V::Text(t) => t.clone(),
+        V::Blob(_) => panic!("a blob"),
+    };
+    let e = &rows(
+        conn,
+        "SELECT name, hostname, date, setup, cpuinfo, seed, timelimit, memorylimit, runcount, \
+         totaltime FROM experiments",
+    )[0];
+    let e: Vec<String> = e.iter().map(text).collect();
+    let mut log = String::new();
+    writeln!(log, "Relay version 0.1.0\nExperiment {}", e[0]).unwrap();
+    writeln!(log, "Running on {}\nStarting at {}", e[1], e[2]).unwrap();
+    write!(log, "<<<|\n{}|>>>\n<<<|\n{}\n|>>>\n", e[3], e[4]).unwrap();
+    writeln!(log, "{} is the random seed", e[5]).unwrap();
+    writeln!(log, "{} seconds per run\n{} MB per run", e[6], e[7]).unwrap();
+    writeln!(log, "{} runs per planner", e[8]).unwrap();
+    writeln!(log, "{} seconds spent to collect the data", e[9]).unwrap();
+    let descriptions: Vec<String> = rows(
+        conn,
+        "SELECT description FROM enums WHERE name = 'status' ORDER BY value",
+    )
+    .iter()
+    .map(|r| text(&r[0]))
+    .collect();
+    writeln!(log, "1 enum type\nstatus|{}", descriptions.join("|")).unwrap();
+    let props = run_properties(conn);
+    let planners = rows(
+        conn,
+        "SELECT id, name, settings FROM plannerConfigs ORDER BY id",
+    );
+    writeln!(log, "{} planners", planners.len()).unwrap();
+    for p in &planners {
+        let settings = text(&p[2]);
+        let settings: Vec<&str> = settings.split("\n;").filter(|l| !l.is_empty()).collect();
+        writeln!(log, "{}\n{} common properties", text(&p[1]), settings.len()).unwrap();
+        for l in settings {
+            writeln!(log, "{l}").unwrap();
+        }
+        writeln!(log, "{} properties for each run", props.len()).unwrap();
+        for (name, ty) in &props {
+            writeln!(log, "{name} {ty}").unwrap();
+        }
+        let names: Vec<&str> = props.iter().map(|(n, _)| n.as_str()).collect();
+        let runs = rows(
+            conn,
+            &format!(
+                "SELECT {} FROM runs WHERE plannerid = {} ORDER BY id",
+                names.join(", "),
+                text(&p[0])
+            ),
+        );
+        writeln!(log, "{} runs", runs.len()).unwrap();
+        for r in runs {
+            for v in r {
+                write!(log, "{}; ", text(&v)).unwrap();
+            }
+            log.push('\n');
+        }
+        log.push_str(".\n");
+    }
+    log
 }
 
 #[test]
@@ -481,6 +591,8 @@ fn bench_plan_arena_has_the_task_columns_and_the_numbers_of_its_json() {
     }
     let handovers = column("handovers", true);
     assert!(handovers.iter().all(|h| *h >= 0.0));
+    drop(conn);
+    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]
@@ -548,6 +660,7 @@ fn bad_arena_paths_and_flags_are_exit_2_naming_the_file_leaving_nothing() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains(missing.to_str().unwrap()));
+    std::fs::remove_dir_all(&d).unwrap();
 }
 
 /// Runs `relay ARGS` under `script(1)`, whose pseudo-terminal is stdout and stderr both, and
