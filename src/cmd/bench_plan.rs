@@ -84,7 +84,7 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
             let result = plan(&scenario, &options);
             let ms = t.elapsed().as_secs_f64() * 1e3;
             if arena.is_some() {
-                runs.push(arena_run(ms, result.as_ref().ok()));
+                runs.push(arena_run(ms, result.as_ref().ok(), scenario.tasks.len()));
             }
             match result {
                 Ok(p) => {
@@ -123,8 +123,8 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
                 date,
                 seed: args.seed.to_string(),
                 setup: format!(
-                    "relay bench plan {}\n{} tasks, run i with seed {} + i; time limit per \
-                     motion query\n",
+                    "relay bench plan {}\n{} tasks, run i with seed {} + i; timelimit is the \
+                     planner's, per motion query\n",
                     path.display(),
                     scenario.tasks.len(),
                     args.seed
@@ -198,10 +198,11 @@ pub fn run(args: &PlanBenchArgs) -> CmdResult {
 
 /// One run's row of `runs`: `time` (s, load to validated plan, as the JSON's median and p95,
 /// which are over the solved runs only), `solved` (a validated plan of every task), the
-/// task-level `makespan` (s), `handovers` (meet points over all tasks), `tasks`, and the stage
-/// times `ssg_time`, `meetpoint_time`, `motion_time`, `schedule_time`, `validate_time` (s);
-/// NULL where the run has no plan. Run `i` used seed `experiments.seed + i`.
-fn arena_run(ms: f64, planned: Option<&Planned>) -> Run {
+/// task-level `makespan` (s), `handovers` (meet points over all tasks), `tasks` (the
+/// scenario's), and the stage times `ssg_time`, `meetpoint_time`, `motion_time`,
+/// `schedule_time`, `validate_time` (s); NULL where the run has no plan. Run `i` used seed
+/// `experiments.seed + i`.
+fn arena_run(ms: f64, planned: Option<&Planned>, tasks: usize) -> Run {
     let p = planned.map(|p| &p.plan);
     let stage = |f: fn(&relay::planfile::Stages) -> f64| Value::Real(p.map(|p| f(&p.stages) / 1e3));
     Run::default()
@@ -212,7 +213,7 @@ fn arena_run(ms: f64, planned: Option<&Planned>) -> Run {
             "handovers",
             Value::Integer(p.map(|p| p.tasks.iter().map(|t| t.meet_points.len() as i64).sum())),
         )
-        .with("tasks", Value::Integer(p.map(|p| p.tasks.len() as i64)))
+        .with("tasks", Value::Integer(Some(tasks as i64)))
         .with("ssg_time", stage(|s| s.ssg_ms))
         .with("meetpoint_time", stage(|s| s.meetpoint_ms))
         .with("motion_time", stage(|s| s.motion_ms))
