@@ -24,11 +24,18 @@ use std::path::{Path, PathBuf};
 use rusqlite::Connection;
 use rusqlite::types::Value as SqlValue;
 
-/// An error writing a Planner Arena database; every one names the destination file.
+/// An error writing a Planner Arena database; every one names the destination file (the cause,
+/// where there is one, is the error's `source`).
 #[derive(Debug, thiserror::Error)]
 pub enum ArenaError {
+    /// The destination is a directory, or has no file name.
+    #[error("{}: not a database file name (a directory?)", path.display())]
+    NotAFile {
+        /// The destination given.
+        path: PathBuf,
+    },
     /// A file-system operation failed.
-    #[error("{}: {what}: {source}", path.display())]
+    #[error("{}: {what}", path.display())]
     Io {
         /// The destination database.
         path: PathBuf,
@@ -38,7 +45,7 @@ pub enum ArenaError {
         source: std::io::Error,
     },
     /// SQLite failed.
-    #[error("{}: {what}: {source}", path.display())]
+    #[error("{}: {what}", path.display())]
     Sqlite {
         /// The destination database.
         path: PathBuf,
@@ -289,15 +296,13 @@ impl ArenaWriter {
             what: what.to_owned(),
             source,
         };
+        let not_a_file = || ArenaError::NotAFile {
+            path: path.to_owned(),
+        };
         if path.is_dir() {
-            return Err(io(
-                "is a directory",
-                std::io::Error::from(std::io::ErrorKind::IsADirectory),
-            ));
+            return Err(not_a_file());
         }
-        let name = path
-            .file_name()
-            .ok_or_else(|| io("no file name", std::io::ErrorKind::InvalidInput.into()))?;
+        let name = path.file_name().ok_or_else(not_a_file)?;
         let dir = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
             _ => PathBuf::from("."),
