@@ -10,6 +10,7 @@ pub mod pddl;
 pub mod plan;
 pub mod plan_svg;
 pub mod planners;
+pub mod progress;
 pub mod run;
 pub mod ssg;
 pub mod validate;
