@@ -70,6 +70,55 @@ pub struct Generated {
     pub problem: String,
     /// The target item, its start and goal places.
     pub target: (String, String, String),
+    /// The target's index among the generated objects, and where it stands at its goal.
+    pub goal: (usize, nalgebra::Isometry3<f64>),
+    /// Where the object change puts it, if any.
+    pub moved: Option<nalgebra::Isometry3<f64>>,
+    /// The base change: the robots and their new base pose, if any.
+    pub base: Option<(Vec<usize>, nalgebra::Isometry3<f64>)>,
+}
+
+/// Whether a generated problem is feasible in its clutter (every item can be picked where it
+/// stands, the target put at its goal, and after the change still picked and put there; the
+/// moved target out of reach of the arms that reached it): `Err(why)` when not.
+pub fn feasible(scenario: &Scenario, g: &Generated) -> Result<Result<(), String>, GenError> {
+    let mut probe = crate::run::Probe::new(scenario)?;
+    for o in 0..scenario.objects.len() {
+        let pose = probe.pose(o)?;
+        if probe.holders(o, &pose)?.is_empty() {
+            return Ok(Err(format!(
+                "no arm can pick {} where it stands",
+                scenario.objects[o].solid.id
+            )));
+        }
+    }
+    let (t, goal) = g.goal;
+    let start = probe.pose(t)?;
+    if probe.holders(t, &goal)?.is_empty() {
+        return Ok(Err("no arm can put the target at its goal".into()));
+    }
+    let mut at = start;
+    if let Some(m) = g.moved {
+        let before = probe.holders(t, &start)?;
+        let after = probe.holders(t, &m)?;
+        if after.is_empty() || after.iter().any(|r| before.contains(r)) {
+            return Ok(Err(
+                "the moved target is not out of reach of its arms, or reached by none".into(),
+            ));
+        }
+        at = m;
+    }
+    if let Some((robots, pose)) = &g.base {
+        for &r in robots {
+            probe.move_base(r, *pose)?;
+        }
+        if probe.holders(t, &at)?.is_empty() || probe.holders(t, &goal)?.is_empty() {
+            return Ok(Err(
+                "after the base moved no arm can pick the target or put it at its goal".into(),
+            ));
+        }
+    }
+    Ok(Ok(()))
 }
 
 /// Why nothing was generated.
@@ -187,10 +236,73 @@ pub fn grocery(
         ));
     }
     order.shuffle(&mut rng);
-    let item_places: Vec<usize> = order[..objects].to_vec();
-    let free: Vec<usize> = order[objects..].to_vec();
-    let target = rng.random_range(0..objects);
-    let goal = free[rng.random_range(0..free.len())];
+    // Who reaches each catalogue shape at each place (the scenario's start).
+    let reach = place_reach(template)?;
+    let cat = template.objects.len();
+    let usable = |p: usize, k: usize| !reach[p][k % cat].is_empty();
+    // Items on the first unused clear places their shape can be picked from.
+    let mut item_places: Vec<usize> = Vec::with_capacity(objects);
+    for k in 0..objects {
+        let Some(&p) = order
+            .iter()
+            .find(|&&p| !item_places.contains(&p) && usable(p, k))
+        else {
+            return Err(bad(
+                template,
+                "pddl.places",
+                format!(
+                    "no place left from which an arm can pick item {} (a {})",
+                    k + 1,
+                    template.objects[k % cat].solid.id
+                ),
+            ));
+        };
+        item_places.push(p);
+    }
+    let free: Vec<usize> = order
+        .iter()
+        .copied()
+        .filter(|p| !item_places.contains(p))
+        .collect();
+    // A target with a goal (and, for an object change, a place out of its arms' reach).
+    let mut targets: Vec<usize> = (0..objects).collect();
+    targets.shuffle(&mut rng);
+    let mut chosen = None;
+    for &t in &targets {
+        let start = item_places[t];
+        let out_of_reach: Vec<usize> = free
+            .iter()
+            .copied()
+            .filter(|&p| {
+                usable(p, t)
+                    && reach[p][t % cat]
+                        .iter()
+                        .all(|r| !reach[start][t % cat].contains(r))
+            })
+            .collect();
+        let needs_move = matches!(change, Change::Object | Change::Both);
+        if needs_move && out_of_reach.is_empty() {
+            continue;
+        }
+        let moved = needs_move.then(|| out_of_reach[rng.random_range(0..out_of_reach.len())]);
+        let goals: Vec<usize> = free
+            .iter()
+            .copied()
+            .filter(|&p| usable(p, t) && Some(p) != moved)
+            .collect();
+        if goals.is_empty() {
+            continue;
+        }
+        chosen = Some((t, goals[rng.random_range(0..goals.len())], moved));
+        break;
+    }
+    let Some((target, goal, moved)) = chosen else {
+        return Err(bad(
+            template,
+            "pddl.places",
+            "no item has a free goal place (and, for an object change, a free place out of the reach of the arms reaching it)",
+        ));
+    };
     let mobile: Vec<usize> = (0..template.robots.len())
         .filter(|&r| !template.robots[r].base_steps.is_empty())
         .collect();
@@ -277,24 +389,7 @@ pub fn grocery(
     }
     // The change, before the first action.
     if matches!(change, Change::Object | Change::Both) {
-        let reach = place_reach(template)?;
-        let start = item_places[target];
-        let candidates: Vec<usize> = free
-            .iter()
-            .copied()
-            .filter(|&p| p != goal)
-            .filter(|&p| !reach[p].is_empty() && reach[p].iter().all(|r| !reach[start].contains(r)))
-            .collect();
-        let Some(&to) = candidates.get(rng.random_range(0..candidates.len().max(1))) else {
-            return Err(bad(
-                template,
-                "pddl.places",
-                format!(
-                    "no free place is out of reach of the arms reaching {} (its item cannot be moved out of its arm's reach)",
-                    spec.places[start].0
-                ),
-            ));
-        };
+        let to = moved.expect("chosen with the target");
         let o = shape(target);
         let pose = stand_pose(&spec.places[to].1, &o.solid.geometry, spec.clearance);
         let t = pose.translation.vector;
@@ -313,6 +408,7 @@ pub fn grocery(
             q.k
         );
     }
+    let mut base_event = None;
     if matches!(change, Change::Base | Change::Both) {
         if mobile.is_empty() {
             return Err(bad(
@@ -323,6 +419,7 @@ pub fn grocery(
         }
         let steps = &template.robots[mobile[0]].base_steps;
         let (_, pose) = steps[rng.random_range(0..steps.len())];
+        base_event = Some((mobile.clone(), pose));
         let t = pose.translation.vector;
         let q = pose.rotation.quaternion();
         let robots: Vec<String> = mobile
@@ -374,8 +471,28 @@ pub fn grocery(
         "  (:init)\n  (:goal (and ({} {} {}))))",
         at.predicate, args[0], args[1]
     );
+    let goal_pose = stand_pose(
+        &spec.places[goal].1,
+        &shape(target).solid.geometry,
+        spec.clearance,
+    );
+    let moved_pose = moved.map(|m| {
+        stand_pose(
+            &spec.places[m].1,
+            &shape(target).solid.geometry,
+            spec.clearance,
+        )
+    });
+    let base = if matches!(change, Change::Base | Change::Both) {
+        base_event
+    } else {
+        None
+    };
     Ok(Generated {
         name,
+        goal: (target, goal_pose),
+        moved: moved_pose,
+        base,
         scenario: out,
         problem,
         target: (

@@ -58,7 +58,11 @@ struct Line {
 }
 
 fn mean(v: &[f64]) -> f64 {
-    if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 }
+    if v.is_empty() {
+        0.0
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
 }
 
 fn median(v: &[f64]) -> f64 {
@@ -106,7 +110,10 @@ pub fn run_bench(args: &GroceryBenchArgs) -> CmdResult {
                         } else {
                             failures.push(format!(
                                 "seed {seed}: {}",
-                                r.report.reason.clone().unwrap_or_else(|| "final check failed".into())
+                                r.report
+                                    .reason
+                                    .clone()
+                                    .unwrap_or_else(|| "final check failed".into())
                             ));
                         }
                     }

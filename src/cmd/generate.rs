@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
-use relay::generate::{Change, grocery};
+use relay::generate::{Change, feasible, grocery};
 use relay::scenario::Scenario;
 
 use crate::exit::CmdResult;
@@ -66,12 +66,37 @@ pub fn generate_into(
     let dir = std::fs::canonicalize(dir)?;
     let name = format!("grocery-{objects}-{}-{seed}", change.name());
     let problem = dir.join(format!("{name}.pddl"));
-    let g = grocery(template, objects, change, seed, &problem)?;
     let scenario = dir.join(format!("{name}.toml"));
-    write_whole(&problem, &g.problem)?;
-    write_whole(&scenario, &g.scenario)?;
-    Ok(scenario)
+    // Draws until the problem is feasible in its clutter (seeded: the same seed, the same
+    // problem).
+    let mut why = Vec::new();
+    for attempt in 0..ATTEMPTS {
+        let s = if attempt == 0 {
+            seed
+        } else {
+            seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(attempt)
+        };
+        let g = grocery(template, objects, change, s, &problem)?;
+        write_whole(&problem, &g.problem)?;
+        write_whole(&scenario, &g.scenario)?;
+        let loaded = Scenario::load(&scenario)?;
+        match feasible(&loaded, &g)? {
+            Ok(()) => return Ok(scenario),
+            Err(w) => why.push(w),
+        }
+    }
+    let _ = std::fs::remove_file(&problem);
+    let _ = std::fs::remove_file(&scenario);
+    bail!(
+        "{}: no feasible problem with {objects} items in {ATTEMPTS} draws ({})",
+        template.path.display(),
+        why.join("; ")
+    )
 }
+
+/// Draws of a problem before the generator gives up.
+const ATTEMPTS: u64 = 20;
 
 /// Runs `relay gen`.
 pub fn run(args: &GenArgs) -> CmdResult {

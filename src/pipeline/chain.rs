@@ -633,15 +633,15 @@ fn legs(
         }
         for g_taker in candidates {
             // The last taker must be able to hold it at the goal and above it (backed off).
-            if let (true, Finish::Place(goal)) = (last_taker, finish) {
-                if !can_place(b.cx, &b.state, taker, b.object, goal, g_taker)? {
-                    why.push(format!(
-                        "{} cannot place with grasp '{}'",
-                        b.cx.robot(taker),
-                        g_taker.id
-                    ));
-                    continue;
-                }
+            if let (true, Finish::Place(goal)) = (last_taker, finish)
+                && !can_place(b.cx, &b.state, taker, b.object, goal, g_taker)?
+            {
+                why.push(format!(
+                    "{} cannot place with grasp '{}'",
+                    b.cx.robot(taker),
+                    g_taker.id
+                ));
+                continue;
             }
             let mut mps = meet_points_of(b, giver, taker, &held, g_taker, 1)?;
             if mps.is_empty() {

@@ -1,8 +1,8 @@
 //! Geometric facts: the `[pddl.geometric]` predicates evaluated in the current world.
 //!
-//! - `reachable(place, arm)`: for some object of the scenario (one of each shape and grasp
-//!   set) standing at the place, the arm has a collision-free IK solution for one of its
-//!   grasps, the hand allowed to touch it — with the arm's base where it is now, against the
+//! - `reachable(place, arm)`: for the object resting at the place (for an empty place: some
+//!   object of the scenario, one of each shape and grasp set, standing there), the arm has a
+//!   collision-free IK solution for one of its grasps, the hand allowed to touch it — with the arm's base where it is now, against the
 //!   static obstacles only (idle arms in the way retreat when motions are planned; other
 //!   objects are moved). It changes only when the arm's base moves: cached until then.
 //! - `at(place, object)`: the object rests (no arm holds it) with its origin within the
@@ -85,8 +85,8 @@ pub struct Facts<'s> {
     scenario: &'s Scenario,
     spec: &'s PddlSpec,
     names: Names,
-    /// (place, robot) → reachable, for the current base poses.
-    reach: HashMap<(usize, usize), bool>,
+    /// (place, robot, the object tried or None for any) → reachable, for the current bases.
+    reach: HashMap<(usize, usize, Option<usize>), bool>,
     /// Object indices with distinct shapes and grasps (the probes of `reachable`).
     probes: Vec<usize>,
     /// Reachability tests run (for the report).
@@ -121,7 +121,7 @@ impl<'s> Facts<'s> {
 
     /// Forgets the reachability of robots `moved` (their bases moved).
     pub fn bases_moved(&mut self, moved: &[usize]) {
-        self.reach.retain(|(_, r), _| !moved.contains(r));
+        self.reach.retain(|(_, r, _), _| !moved.contains(r));
     }
 
     /// Where object `o` stands at place `p`.
@@ -133,15 +133,17 @@ impl<'s> Facts<'s> {
         )
     }
 
-    /// Whether robot `r` reaches place `p` (cached until a base moves).
+    /// Whether robot `r` reaches place `p` holding object `object` there (None: any object
+    /// of the scenario), cached until its base moves.
     pub fn reachable(
         &mut self,
         cx: &mut Context<'_>,
         state: &State,
         p: usize,
         r: usize,
+        object: Option<usize>,
     ) -> Result<bool, PlanError> {
-        if let Some(&b) = self.reach.get(&(p, r)) {
+        if let Some(&b) = self.reach.get(&(p, r, object)) {
             return Ok(b);
         }
         let world = cx.world.clone();
@@ -163,7 +165,11 @@ impl<'s> Facts<'s> {
         }
         let mut ok = false;
         let reach = cx.arms[r].reach;
-        for &o in &self.probes {
+        let probes = match object {
+            Some(o) => vec![o],
+            None => self.probes.clone(),
+        };
+        for o in probes {
             let pose = self.stand(o, p);
             // No IK where every grasp's tool lies well outside the arm's reach sphere (the
             // smallest ball round 3000 sampled tool positions: 10 % and 2 cm of slack for
@@ -182,7 +188,7 @@ impl<'s> Facts<'s> {
                 break;
             }
         }
-        self.reach.insert((p, r), ok);
+        self.reach.insert((p, r, object), ok);
         Ok(ok)
     }
 
@@ -245,7 +251,9 @@ impl<'s> Facts<'s> {
                 };
                 let holds = match g.test {
                     GeoTest::Reachable => {
-                        self.reachable(cx, state, pick(Role::Place), pick(Role::Arm))?
+                        let p = pick(Role::Place);
+                        let occupant = rests.iter().position(|x| *x == Some(p));
+                        self.reachable(cx, state, p, pick(Role::Arm), occupant)?
                     }
                     GeoTest::At => rests[pick(Role::Object)] == Some(pick(Role::Place)),
                     GeoTest::Empty => !rests.contains(&Some(pick(Role::Place))),

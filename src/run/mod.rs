@@ -26,7 +26,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use motion::PlannerConfig;
-use motion::scene::State;
+use motion::scene::{State, World};
 use nalgebra::{Isometry3, Point3};
 use serde::Serialize;
 use taskplan::dispatch::{
@@ -1004,9 +1004,10 @@ impl Repair for Fix<'_, '_> {
     }
 }
 
-/// Per place of the scenario's `[pddl.places]`, the robots (indices) that reach it at the
-/// scenario's start (the `reachable` test of module `facts`).
-pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<usize>>, RunError> {
+/// Per place of the scenario's `[pddl.places]` and per object of the scenario, the robots
+/// (indices) that reach that object standing there at the scenario's start (the `reachable`
+/// test of module `facts`).
+pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<Vec<usize>>>, RunError> {
     let spec = scenario
         .pddl
         .as_ref()
@@ -1033,13 +1034,17 @@ pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<usize>>, RunError> {
     let mut facts = Facts::new(scenario, spec, Names::default());
     let mut out = Vec::with_capacity(spec.places.len());
     for p in 0..spec.places.len() {
-        let mut v = Vec::new();
-        for r in 0..scenario.robots.len() {
-            if facts.reachable(&mut cx, &initial, p, r)? {
-                v.push(r);
+        let mut per_object = Vec::new();
+        for o in 0..scenario.objects.len() {
+            let mut v = Vec::new();
+            for r in 0..scenario.robots.len() {
+                if facts.reachable(&mut cx, &initial, p, r, Some(o))? {
+                    v.push(r);
+                }
             }
+            per_object.push(v);
         }
-        out.push(v);
+        out.push(per_object);
     }
     Ok(out)
 }
@@ -1078,6 +1083,105 @@ pub fn place_clear(scenario: &Scenario) -> Result<Vec<bool>, RunError> {
         out.push(clear);
     }
     Ok(out)
+}
+
+impl std::fmt::Debug for Probe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Probe")
+            .field("scenario", &self.scenario.name)
+            .finish()
+    }
+}
+
+/// Which robots can really hold an object where it stands, in the scenario's clutter: the
+/// generator's feasibility check (a collision-free IK solution for some grasp, the hand
+/// allowed to touch the object, every other object where it stands, the arms at their starts
+/// and out of the way of the one asked).
+pub struct Probe {
+    scenario: Scenario,
+    world: Arc<World>,
+    state: State,
+    limits: Vec<motion::timing::TimingLimits>,
+    arms: Vec<crate::graph::ArmInfo>,
+}
+
+impl Probe {
+    /// The scenario at its start.
+    pub fn new(scenario: &Scenario) -> Result<Probe, RunError> {
+        let world = Arc::new(scenario.build_world()?);
+        let state = scenario.initial_state(&world)?;
+        let limits = chain::timing_limits(scenario, &world)?;
+        let reaches = Reaches::estimate(scenario, &world)?;
+        let arms = ScenarioGraph::build_in(scenario, &world, &reaches, &state)?.arms;
+        Ok(Probe {
+            scenario: scenario.clone(),
+            world,
+            state,
+            limits,
+            arms,
+        })
+    }
+
+    /// Moves robot `r`'s base (arms on one base move together: call once per robot).
+    pub fn move_base(&mut self, r: usize, pose: Isometry3<f64>) -> Result<(), RunError> {
+        let id = self.scenario.robots[r].id.clone();
+        self.state
+            .set_base_pose(&self.world, &id, pose)
+            .map_err(PlanError::from)?;
+        let reaches = Reaches::estimate(&self.scenario, &self.world)?;
+        self.arms =
+            ScenarioGraph::build_in(&self.scenario, &self.world, &reaches, &self.state)?.arms;
+        Ok(())
+    }
+
+    /// The robots that can hold object `o` at `pose` (the others where they stand).
+    pub fn holders(&mut self, o: usize, pose: &Isometry3<f64>) -> Result<Vec<usize>, RunError> {
+        let config = self.scenario.planner.clone();
+        let mut cx = Context {
+            world: &self.world,
+            scenario_path: self.scenario.path.clone(),
+            arms: self.arms.clone(),
+            settings: &self.scenario.plan,
+            config: &config,
+            limits: &self.limits,
+            seed: self.scenario.planner.seed,
+            touch_worlds: HashMap::new(),
+            motion_s: 0.0,
+            meetpoint_s: 0.0,
+            calls: 0,
+        };
+        let mut out = Vec::new();
+        for r in 0..self.scenario.robots.len() {
+            let reach = self.arms[r].reach;
+            let near = self.scenario.objects[o].grasps.iter().any(|(_, g)| {
+                ((pose * g).translation.vector - reach.centre.coords).norm()
+                    <= reach.radius * 1.1 + 0.02
+            });
+            if !near {
+                continue;
+            }
+            let mut st = self.state.clone();
+            for (k, id) in self.world.robot_ids().enumerate() {
+                if k != r {
+                    let away = Isometry3::translation(-1000.0 - 10.0 * k as f64, 0.0, -1000.0);
+                    st.set_base_pose(&self.world, id, away)
+                        .map_err(PlanError::from)?;
+                }
+            }
+            if chain::can_hold_at(&mut cx, &st, r, o, pose, None)? {
+                out.push(r);
+            }
+        }
+        Ok(out)
+    }
+
+    /// Where object `o` stands at the start.
+    pub fn pose(&self, o: usize) -> Result<Isometry3<f64>, RunError> {
+        Ok(self
+            .state
+            .object_pose(&self.world, &self.scenario.objects[o].solid.id)
+            .map_err(PlanError::from)?)
+    }
 }
 
 /// The atoms of a conjunctive goal.
@@ -1183,7 +1287,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
             let mut any = false;
             for r in 0..scenario.robots.len() {
                 let Sim { facts, cx, .. } = &mut *s;
-                if facts.reachable(cx, &state, p, r)? {
+                if facts.reachable(cx, &state, p, r, None)? {
                     any = true;
                     break;
                 }
