@@ -41,6 +41,9 @@ pub enum Command {
     /// Replay a plan file with every arm moving at once and check it: collisions, joint and
     /// velocity limits, grasps, objects at their goals (exit 1 on the first violation).
     Validate(cmd::validate::ValidateArgs),
+    /// The plan in 3-D: one self-contained HTML page that plays it (`-o`), or a screenshot of
+    /// it at a time by headless Chromium (`--png FILE [--at T]`).
+    View(cmd::view::ViewArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -69,6 +72,7 @@ pub fn main() -> ExitCode {
         Command::Meetpoint(args) => cmd::meetpoint::run(args),
         Command::Ssg(args) => cmd::ssg::run(args),
         Command::Validate(args) => cmd::validate::run(args),
+        Command::View(args) => cmd::view::run(args),
     };
     match result {
         Ok(code) => code,

@@ -7,3 +7,4 @@ pub mod planfile;
 pub mod scenario;
 pub mod svg;
 pub mod validate;
+pub mod view;

@@ -648,7 +648,7 @@ impl TopView {
     }
 }
 
-/// Writing an SVG file failed.
+/// Writing a file (an SVG, a `relay view` page or screenshot) failed.
 #[derive(Debug, thiserror::Error)]
 #[error("{}: cannot write: {source}", path.display())]
 pub struct SvgWriteError {
@@ -659,7 +659,9 @@ pub struct SvgWriteError {
     pub source: std::io::Error,
 }
 
-fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), SvgWriteError> {
+/// Writes `bytes` to `path` whole or not at all (any file, not only SVG): to a temporary file
+/// beside it, then renamed.
+pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), SvgWriteError> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -10,3 +10,4 @@ pub mod plan_svg;
 pub mod planners;
 pub mod ssg;
 pub mod validate;
+pub mod view;

@@ -65,8 +65,9 @@ impl Geometry {
     }
 
     /// The parry shape and the pose of that shape in this geometry's frame (parry's cylinders
-    /// and capsules run along y, ours along z).
-    pub(crate) fn to_parry(&self) -> Result<(SharedShape, Isometry3<f64>), SceneError> {
+    /// and capsules run along y, ours along z). Errors on non-positive sizes, non-finite
+    /// points and degenerate hulls.
+    pub fn to_parry(&self) -> Result<(SharedShape, Isometry3<f64>), SceneError> {
         let along_z = Isometry3::from_parts(
             Translation3::identity(),
             UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),

@@ -261,6 +261,29 @@ impl World {
         Ok(r.links.iter().map(|l| l.name.clone()).collect())
     }
 
+    /// The robot's collision shapes: per shape, the name of its link, the shape's pose in that
+    /// link's frame (the link's world pose is [`Scene::link_poses`](super::Scene::link_poses))
+    /// and the parry shape (cylinders along y, as parry has them). A link's shapes are
+    /// contiguous, in [`World::link_names`] order; links without shapes are absent.
+    pub fn link_shapes(
+        &self,
+        robot: &str,
+    ) -> Result<Vec<(String, Isometry3<f64>, SharedShape)>, SceneError> {
+        let r = &self.robots[self.robot_index(robot)?];
+        Ok(r.shapes
+            .iter()
+            .map(|s| {
+                let link = &r.links[s.link];
+                debug_assert_eq!(link.frame, s.frame);
+                (
+                    link.name.clone(),
+                    link.offset.inverse() * s.local,
+                    s.shape.clone(),
+                )
+            })
+            .collect())
+    }
+
     /// The links of `robot` that an object held by `link` may touch (the holding link, the
     /// links rigidly joined to it and its URDF parent and children: hand, fingers, flange).
     /// A pick's approach lets these touch the object it is about to grasp.

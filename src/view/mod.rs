@@ -1,0 +1,705 @@
+//! The plan viewer (`relay view`): a plan file replayed into one self-contained HTML page that
+//! animates the plan in 3-D with three.js (vendored under `assets/js`, inlined; no network).
+//!
+//! Everything geometric is computed here, in Rust, so the page needs no kinematics of its own:
+//! [`frames`] poses every robot link with collision shapes (forward kinematics of the planning
+//! scene, each base where the plan's base moves put it), every object (resting, or at its
+//! holder's tool pose times the grasp's inverse between an attach and a detach) and every
+//! tool, at a fixed rate from t = 0 to the makespan; [`page`] writes them with the shapes, the
+//! meet points and the arms' motions (their primitive task over time) into the page.
+//!
+//! Wire format of the data in the page (`<script type="application/json" id="plan-data">`):
+//! [`ViewData`], serialised with serde; poses are `[x, y, z, qx, qy, qz, qw]` rounded to
+//! 1e-4 (m and quaternion units), frame `k` is at `t = min(k / rate, makespan)`.
+use std::sync::Arc;
+
+use motion::scene::{Scene, SceneError};
+use nalgebra::Isometry3;
+use parry3d_f64::shape::SharedShape;
+use serde::Serialize;
+
+use crate::planfile::{GraspAction, PlanFile, PoseJson};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::validate::{ArmTimeline, PlanProblem};
+
+mod page;
+
+pub use page::page;
+
+/// Default frame rate of the pose data (frames per second).
+pub const DEFAULT_RATE: f64 = 30.0;
+/// Most frames a page holds (about 55 min at 30 Hz): the page's data grows with them.
+pub const MAX_FRAMES: usize = 100_000;
+/// Most triangles a mesh is drawn with; a finer mesh is drawn as its convex hull.
+pub const MAX_TRIANGLES: usize = 20_000;
+
+/// Settings of the viewer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewOptions {
+    /// Frames per second of the pose data (> 0, finite; default: [`DEFAULT_RATE`]).
+    pub rate: f64,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        ViewOptions { rate: DEFAULT_RATE }
+    }
+}
+
+/// Why a plan cannot be shown.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ViewError {
+    /// The rate is not a positive finite number.
+    #[error("the rate must be a positive number of frames per second, not {0}")]
+    BadRate(f64),
+    /// The plan spans too many frames at this rate.
+    #[error("{frames} frames at {rate} Hz over {makespan} s are more than {MAX_FRAMES}")]
+    TooManyFrames {
+        /// Frames needed.
+        frames: f64,
+        /// The rate (Hz).
+        rate: f64,
+        /// The plan's makespan (s).
+        makespan: f64,
+    },
+    /// The plan does not fit the scenario or holds bad values; `place` is where in the plan.
+    #[error("{place}: {problem}")]
+    BadPlan {
+        /// Where in the plan file (`motions[3].trajectory[2].q`).
+        place: String,
+        /// What is wrong.
+        problem: PlanProblem,
+    },
+    /// The scenario's world could not be built.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The planning scene refused a query (an internal error: the input was checked).
+    #[error("the scene refused a query: {0}")]
+    Scene(#[from] SceneError),
+}
+
+fn bad(place: impl Into<String>, problem: PlanProblem) -> ViewError {
+    ViewError::BadPlan {
+        place: place.into(),
+        problem,
+    }
+}
+
+/// A shape as the page draws it, in its body's frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ShapeData {
+    /// A box of full edge lengths `size`.
+    Box {
+        /// Full edge lengths (m).
+        size: [f64; 3],
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A cylinder along y (three.js's and parry's axis).
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Full length (m).
+        length: f64,
+    },
+    /// A capsule between two points.
+    Capsule {
+        /// One end of its segment.
+        a: [f64; 3],
+        /// The other end.
+        b: [f64; 3],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A triangle mesh: `vertices` flat `[x, y, z, ...]`, `triangles` flat vertex indices.
+    Mesh {
+        /// Vertex coordinates.
+        vertices: Vec<f64>,
+        /// Three indices per triangle.
+        triangles: Vec<u32>,
+    },
+}
+
+/// One shape of a body and its pose in the body's frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlacedShape {
+    /// The shape.
+    pub shape: ShapeData,
+    /// Its pose in the body's frame.
+    pub pose: [f64; 7],
+}
+
+/// What a body is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyKind {
+    /// A link of a robot.
+    Link,
+    /// A static obstacle.
+    Obstacle,
+    /// A movable object.
+    Object,
+}
+
+/// A rigid body of the scene: its shapes and where it is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BodyData {
+    /// `robot/link`, the obstacle's or the object's id.
+    pub name: String,
+    /// What it is.
+    pub kind: BodyKind,
+    /// The robot's index in [`ViewData::arms`] (links only).
+    pub arm: Option<usize>,
+    /// Its shapes in its frame.
+    pub shapes: Vec<PlacedShape>,
+    /// Its pose when it never moves.
+    pub pose: Option<[f64; 7]>,
+    /// Else its index among the moving bodies ([`ViewData::poses`]).
+    pub track: Option<usize>,
+}
+
+/// A robot arm.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ArmData {
+    /// The scenario's id.
+    pub id: String,
+    /// Its colour, `#rrggbb` (the SVG views' colour of the same index).
+    pub colour: String,
+    /// Its tool position at each frame, flat `[x, y, z, ...]`.
+    pub tool_path: Vec<f64>,
+}
+
+/// A motion of an arm, for the page's "what is each arm doing" text.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MotionData {
+    /// Index in [`ViewData::arms`].
+    pub arm: usize,
+    /// The primitive task: transit, pick, transfer, handover, place, retreat.
+    pub kind: &'static str,
+    /// The object it holds or works on.
+    pub object: Option<String>,
+    /// Index of its task.
+    pub task: usize,
+    /// Start (s).
+    pub start: f64,
+    /// End (s).
+    pub end: f64,
+}
+
+/// A meet point of a task.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeetData {
+    /// Index of the task.
+    pub task: usize,
+    /// The giving arm's index.
+    pub from: usize,
+    /// The taking arm's index.
+    pub to: usize,
+    /// The object's pose there.
+    pub pose: [f64; 7],
+}
+
+/// Everything the page shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ViewData {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The plan's makespan (s).
+    pub makespan: f64,
+    /// Frames per second.
+    pub rate: f64,
+    /// Number of frames.
+    pub frames: usize,
+    /// The robots, in scenario order.
+    pub arms: Vec<ArmData>,
+    /// Every body: links with collision shapes (robot by robot), obstacles, objects.
+    pub bodies: Vec<BodyData>,
+    /// Number of moving bodies.
+    pub tracks: usize,
+    /// Poses of the moving bodies, frame by frame: `poses[(frame * tracks + track) * 7 ..][..7]`.
+    pub poses: Vec<f64>,
+    /// Every motion, in the plan's order.
+    pub motions: Vec<MotionData>,
+    /// Every meet point.
+    pub meet_points: Vec<MeetData>,
+}
+
+impl ViewData {
+    /// The pose of moving body `track` at `frame`.
+    pub fn pose(&self, frame: usize, track: usize) -> Isometry3<f64> {
+        let i = (frame * self.tracks + track) * 7;
+        from_array(self.poses[i..i + 7].try_into().expect("seven numbers"))
+    }
+
+    /// The time of `frame` (s).
+    pub fn time(&self, frame: usize) -> f64 {
+        (frame as f64 / self.rate).min(self.makespan)
+    }
+}
+
+fn round(v: f64) -> f64 {
+    (v * 1e4).round() / 1e4
+}
+
+/// `[x, y, z, qx, qy, qz, qw]`, rounded to 1e-4.
+fn to_array(p: &Isometry3<f64>) -> [f64; 7] {
+    let t = p.translation.vector;
+    let q = p.rotation.quaternion();
+    [t.x, t.y, t.z, q.i, q.j, q.k, q.w].map(round)
+}
+
+fn from_array(a: [f64; 7]) -> Isometry3<f64> {
+    let [x, y, z, qi, qj, qk, qw] = a;
+    Isometry3::from_parts(
+        nalgebra::Translation3::new(x, y, z),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(qw, qi, qj, qk)),
+    )
+}
+
+/// The page's form of a parry shape (what is neither a box, a ball, a cylinder nor a capsule
+/// is drawn as its triangle mesh, or its convex hull past [`MAX_TRIANGLES`]).
+fn shape_data(shape: &SharedShape) -> ShapeData {
+    use parry3d_f64::transformation::convex_hull;
+    if let Some(c) = shape.as_cuboid() {
+        return ShapeData::Box {
+            size: (c.half_extents * 2.0).into(),
+        };
+    }
+    if let Some(b) = shape.as_ball() {
+        return ShapeData::Sphere { radius: b.radius };
+    }
+    if let Some(c) = shape.as_cylinder() {
+        return ShapeData::Cylinder {
+            radius: c.radius,
+            length: 2.0 * c.half_height,
+        };
+    }
+    if let Some(c) = shape.as_capsule() {
+        return ShapeData::Capsule {
+            a: c.segment.a.coords.into(),
+            b: c.segment.b.coords.into(),
+            radius: c.radius,
+        };
+    }
+    let (mut vertices, mut triangles) = if let Some(m) = shape.as_trimesh() {
+        (m.vertices().to_vec(), m.indices().to_vec())
+    } else if let Some(c) = shape.as_convex_polyhedron() {
+        c.to_trimesh()
+    } else {
+        let aabb = shape.compute_local_aabb();
+        return ShapeData::Box {
+            size: aabb.extents().into(),
+        };
+    };
+    if triangles.len() > MAX_TRIANGLES {
+        (vertices, triangles) = convex_hull(&vertices);
+    }
+    ShapeData::Mesh {
+        vertices: vertices
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z].map(round))
+            .collect(),
+        triangles: triangles.into_iter().flatten().collect(),
+    }
+}
+
+fn placed(shape: &SharedShape, pose: &Isometry3<f64>) -> PlacedShape {
+    PlacedShape {
+        shape: shape_data(shape),
+        pose: to_array(pose),
+    }
+}
+
+/// The colour of robot `i`: the one the SVG views give it.
+fn colour(i: usize) -> String {
+    crate::svg::TopView::colour(i).to_owned()
+}
+
+/// Where an object is.
+#[derive(Debug, Clone, Copy)]
+enum Whereabouts {
+    Resting(Isometry3<f64>),
+    /// Held by robot `arm` with this grasp (tool pose in the object's frame).
+    Held {
+        arm: usize,
+        tool_in_object: Isometry3<f64>,
+    },
+}
+
+/// A grasp event resolved to indices.
+#[derive(Debug, Clone, Copy)]
+struct Event {
+    t: f64,
+    object: usize,
+    arm: usize,
+    action: GraspAction,
+    tool_in_object: Isometry3<f64>,
+}
+
+/// Bases moving: at `t`, each `(robot, pose)`.
+#[derive(Debug, Clone)]
+struct BaseMoveAt {
+    t: f64,
+    bases: Vec<(usize, Isometry3<f64>)>,
+}
+
+/// The plan checked against the scenario, resolved to indices.
+struct Checked<'a> {
+    timelines: Vec<ArmTimeline<'a>>,
+    /// Sorted by time (stable).
+    events: Vec<Event>,
+    /// Sorted by time (stable).
+    base_moves: Vec<BaseMoveAt>,
+}
+
+fn pose_of(place: impl FnOnce() -> String, p: &PoseJson) -> Result<Isometry3<f64>, ViewError> {
+    p.to_isometry()
+        .ok_or_else(|| bad(place(), PlanProblem::BadPose))
+}
+
+fn time_of(place: impl FnOnce() -> String, t: f64) -> Result<f64, ViewError> {
+    if t.is_finite() {
+        Ok(t)
+    } else {
+        Err(bad(place(), PlanProblem::NotFinite))
+    }
+}
+
+/// Checks what the viewer reads of `plan` against `scenario` (and `scene`, for the robots'
+/// joint counts and rest configurations).
+fn check<'a>(
+    scenario: &Scenario,
+    plan: &'a PlanFile,
+    scene: &Scene,
+) -> Result<Checked<'a>, ViewError> {
+    if plan.scenario != scenario.name {
+        return Err(bad(
+            "scenario",
+            PlanProblem::ScenarioName {
+                plan: plan.scenario.clone(),
+                scenario: scenario.name.clone(),
+            },
+        ));
+    }
+    time_of(|| "makespan".into(), plan.makespan)?;
+    let robot = |place: &dyn Fn() -> String, id: &str| {
+        scenario
+            .robots
+            .iter()
+            .position(|r| r.id == id)
+            .ok_or_else(|| bad(place(), PlanProblem::UnknownRobot(id.to_owned())))
+    };
+    let object = |place: &dyn Fn() -> String, id: &str| {
+        scenario
+            .objects
+            .iter()
+            .position(|o| o.solid.id == id)
+            .ok_or_else(|| bad(place(), PlanProblem::UnknownObject(id.to_owned())))
+    };
+    let world = scene.world();
+    for (i, m) in plan.motions.iter().enumerate() {
+        let place = || format!("motions[{i}]");
+        let dof = world.dof(&scenario.robots[robot(&place, &m.arm)?].id)?;
+        time_of(|| format!("motions[{i}].start"), m.start)?;
+        time_of(|| format!("motions[{i}].duration"), m.duration)?;
+        for (k, s) in m.trajectory.iter().enumerate() {
+            time_of(|| format!("motions[{i}].trajectory[{k}].t"), s.t)?;
+            let place = || format!("motions[{i}].trajectory[{k}].q");
+            if s.q.len() != dof {
+                return Err(bad(
+                    place(),
+                    PlanProblem::JointCount {
+                        robot: m.arm.clone(),
+                        expected: dof,
+                        found: s.q.len(),
+                    },
+                ));
+            }
+            if !s.q.iter().all(|v| v.is_finite()) {
+                return Err(bad(place(), PlanProblem::NotFinite));
+            }
+        }
+    }
+    let mut timelines = Vec::with_capacity(scenario.robots.len());
+    for r in &scenario.robots {
+        let rest = scene.configuration(&r.id)?.to_vec();
+        timelines.push(ArmTimeline::new(
+            rest,
+            plan.motions.iter().filter(|m| m.arm == r.id),
+        ));
+    }
+    let mut events = Vec::with_capacity(plan.grasp_events.len());
+    for (i, e) in plan.grasp_events.iter().enumerate() {
+        let place = || format!("grasp_events[{i}]");
+        let t = time_of(|| format!("grasp_events[{i}].t"), e.t)?;
+        let arm = robot(&place, &e.arm)?;
+        let obj = object(&place, &e.object)?;
+        let g = pose_of(
+            || format!("grasp_events[{i}].tool_in_object"),
+            &e.tool_in_object,
+        )?;
+        events.push(Event {
+            t,
+            object: obj,
+            arm,
+            action: e.action,
+            tool_in_object: g,
+        });
+    }
+    events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut base_moves = Vec::with_capacity(plan.base_moves.len());
+    for (i, m) in plan.base_moves.iter().enumerate() {
+        let t = time_of(|| format!("base_moves[{i}].t"), m.t)?;
+        let mut bases = Vec::with_capacity(m.bases.len());
+        for (k, b) in m.bases.iter().enumerate() {
+            let place = || format!("base_moves[{i}].bases[{k}]");
+            let r = robot(&place, &b.id)?;
+            bases.push((r, pose_of(place, &b.pose)?));
+        }
+        base_moves.push(BaseMoveAt { t, bases });
+    }
+    base_moves.sort_by(|a, b| a.t.total_cmp(&b.t));
+    for (i, task) in plan.tasks.iter().enumerate() {
+        for (k, m) in task.meet_points.iter().enumerate() {
+            let place = || format!("tasks[{i}].meet_points[{k}]");
+            robot(&place, &m.from)?;
+            robot(&place, &m.to)?;
+            pose_of(
+                || format!("tasks[{i}].meet_points[{k}].object_pose"),
+                &m.object_pose,
+            )?;
+        }
+    }
+    Ok(Checked {
+        timelines,
+        events,
+        base_moves,
+    })
+}
+
+/// The scene's bodies and the plan replayed into poses at `options.rate`: what [`page`]
+/// writes. Bad input (a plan for another scenario, unknown robots or objects, joint vectors
+/// of the wrong length, non-finite numbers, malformed poses, a bad rate) is an error.
+pub fn frames(
+    scenario: &Scenario,
+    plan: &PlanFile,
+    options: &ViewOptions,
+) -> Result<ViewData, ViewError> {
+    let rate = options.rate;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(ViewError::BadRate(rate));
+    }
+    let world = Arc::new(scenario.build_world()?);
+    let mut scene = Scene::new(world.clone(), scenario.initial_state(&world)?)?;
+    let checked = check(scenario, plan, &scene)?;
+    let makespan = plan.makespan.max(0.0);
+    let needed = (makespan * rate).ceil() + 1.0;
+    if needed > MAX_FRAMES as f64 {
+        return Err(ViewError::TooManyFrames {
+            frames: needed,
+            rate,
+            makespan,
+        });
+    }
+    let frames = needed as usize;
+
+    // Bodies: links with shapes (one track each), obstacles (static), objects (one track each).
+    let mut bodies = Vec::new();
+    let mut link_tracks: Vec<Vec<(String, usize)>> = Vec::new();
+    let mut tracks = 0;
+    for (ri, r) in scenario.robots.iter().enumerate() {
+        let mut links: Vec<(String, usize)> = Vec::new();
+        for (link, pose, shape) in world.link_shapes(&r.id)? {
+            if links.last().is_none_or(|(l, _)| *l != link) {
+                links.push((link.clone(), bodies.len()));
+                bodies.push(BodyData {
+                    name: format!("{}/{link}", r.id),
+                    kind: BodyKind::Link,
+                    arm: Some(ri),
+                    shapes: Vec::new(),
+                    pose: None,
+                    track: Some(tracks),
+                });
+                tracks += 1;
+            }
+            bodies
+                .last_mut()
+                .expect("pushed")
+                .shapes
+                .push(placed(&shape, &pose));
+        }
+        link_tracks.push(links);
+    }
+    for o in &scenario.obstacles {
+        let (shape, inner) = o.geometry.to_parry()?;
+        bodies.push(BodyData {
+            name: o.id.clone(),
+            kind: BodyKind::Obstacle,
+            arm: None,
+            shapes: vec![placed(&shape, &inner)],
+            pose: Some(to_array(&o.pose)),
+            track: None,
+        });
+    }
+    let first_object_track = tracks;
+    for o in &scenario.objects {
+        let (shape, inner) = o.solid.geometry.to_parry()?;
+        bodies.push(BodyData {
+            name: o.solid.id.clone(),
+            kind: BodyKind::Object,
+            arm: None,
+            shapes: vec![placed(&shape, &inner)],
+            pose: None,
+            track: Some(tracks),
+        });
+        tracks += 1;
+    }
+
+    let mut poses = Vec::with_capacity(frames * tracks * 7);
+    let mut tool_paths = vec![Vec::with_capacity(frames * 3); scenario.robots.len()];
+    let mut objects: Vec<Whereabouts> = scenario
+        .objects
+        .iter()
+        .map(|o| Whereabouts::Resting(o.solid.pose))
+        .collect();
+    let (mut next_event, mut next_move) = (0, 0);
+    let mut q = Vec::new();
+    // The tool pose of robot `ri` at `t`, its base where the scene has it.
+    let tool_at = |scene: &Scene, ri: usize, t: f64, q: &mut Vec<f64>| {
+        let r = &scenario.robots[ri];
+        checked.timelines[ri].at(t, q);
+        Ok::<_, ViewError>(scene.link_pose(&r.id, q, &r.tip_link)? * r.tool)
+    };
+    for k in 0..frames {
+        let t = (k as f64 / rate).min(makespan);
+        // Base moves and grasp events up to t, in time order (a base moves while every arm
+        // stands still, so an event just before it sees the old bases).
+        loop {
+            let event_t = checked.events.get(next_event).map(|e| e.t);
+            let move_t = checked.base_moves.get(next_move).map(|m| m.t);
+            match (event_t, move_t) {
+                (Some(te), tm) if te <= t && tm.is_none_or(|tm| te < tm) => {
+                    let e = checked.events[next_event];
+                    next_event += 1;
+                    match (e.action, objects[e.object]) {
+                        (GraspAction::Attach, _) => {
+                            objects[e.object] = Whereabouts::Held {
+                                arm: e.arm,
+                                tool_in_object: e.tool_in_object,
+                            }
+                        }
+                        // A giver letting go after the taker attached changes nothing.
+                        (
+                            GraspAction::Detach,
+                            Whereabouts::Held {
+                                arm,
+                                tool_in_object,
+                            },
+                        ) if arm == e.arm => {
+                            let tool = tool_at(&scene, arm, e.t, &mut q)?;
+                            objects[e.object] =
+                                Whereabouts::Resting(tool * tool_in_object.inverse());
+                        }
+                        (GraspAction::Detach, _) => {}
+                    }
+                }
+                (_, Some(tm)) if tm <= t => {
+                    for (ri, pose) in &checked.base_moves[next_move].bases {
+                        scene.set_base_pose(&scenario.robots[*ri].id, *pose)?;
+                    }
+                    next_move += 1;
+                }
+                _ => break,
+            }
+        }
+        for (ri, r) in scenario.robots.iter().enumerate() {
+            checked.timelines[ri].at(t, &mut q);
+            let all = scene.link_poses(&r.id, &q)?;
+            let mut links = link_tracks[ri].iter().peekable();
+            for (name, pose) in &all {
+                if let Some((_, _)) = links.next_if(|(l, _)| l == name) {
+                    poses.extend_from_slice(&to_array(pose));
+                }
+            }
+            debug_assert!(links.next().is_none(), "link_shapes in link_names order");
+            let tool = all
+                .iter()
+                .find(|(l, _)| *l == r.tip_link)
+                .map(|(_, p)| p * r.tool)
+                .ok_or_else(|| SceneError::UnknownLink {
+                    robot: r.id.clone(),
+                    link: r.tip_link.clone(),
+                    known: all.iter().map(|(l, _)| l.clone()).collect(),
+                })?;
+            tool_paths[ri].extend(tool.translation.vector.iter().map(|v| round(*v)));
+        }
+        for w in &objects {
+            let pose = match *w {
+                Whereabouts::Resting(p) => p,
+                Whereabouts::Held {
+                    arm,
+                    tool_in_object,
+                } => tool_at(&scene, arm, t, &mut q)? * tool_in_object.inverse(),
+            };
+            poses.extend_from_slice(&to_array(&pose));
+        }
+    }
+    debug_assert_eq!(poses.len(), frames * tracks * 7);
+    debug_assert_eq!(first_object_track + objects.len(), tracks);
+
+    let index = |id: &str| scenario.robots.iter().position(|r| r.id == id);
+    let motions = plan
+        .motions
+        .iter()
+        .filter_map(|m| {
+            Some(MotionData {
+                arm: index(&m.arm)?,
+                kind: m.kind.name(),
+                object: m.object.clone(),
+                task: m.task,
+                start: m.start,
+                end: m.start + m.duration,
+            })
+        })
+        .collect();
+    let meet_points = plan
+        .tasks
+        .iter()
+        .enumerate()
+        .flat_map(|(i, t)| t.meet_points.iter().map(move |m| (i, m)))
+        .filter_map(|(task, m)| {
+            Some(MeetData {
+                task,
+                from: index(&m.from)?,
+                to: index(&m.to)?,
+                pose: to_array(&m.object_pose.to_isometry()?),
+            })
+        })
+        .collect();
+    Ok(ViewData {
+        scenario: scenario.name.clone(),
+        makespan,
+        rate,
+        frames,
+        arms: scenario
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| ArmData {
+                id: r.id.clone(),
+                colour: colour(i),
+                tool_path: std::mem::take(&mut tool_paths[i]),
+            })
+            .collect(),
+        bodies,
+        tracks,
+        poses,
+        motions,
+        meet_points,
+    })
+}
