@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Relay builds against, if any is missing (idempotent).
 #   OMPL 1.5.2 (libompl-dev), Orocos KDL 1.5.1 (liborocos-kdl-dev), Eigen, libclang for bindgen,
-#   pkg-config and a C++17 compiler.
+#   pkg-config and a C++17 compiler; headless Chromium for `relay view --png` and the browser
+#   test of the viewer (tests/view.rs; WebGL runs on the CPU, no GPU needed).
 set -euo pipefail
-packages=(libompl-dev liborocos-kdl-dev libeigen3-dev libclang-dev pkg-config g++)
+packages=(libompl-dev liborocos-kdl-dev libeigen3-dev libclang-dev pkg-config g++ chromium)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use kinematics::Kinematics;
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::Isometry3;
 use relay::scenario::Scenario;
 use serde_json::Value;
 
@@ -20,15 +20,6 @@ fn plan_to(scenario: &str, name: &str, extra: &[&str]) -> (std::process::Output,
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     let plan: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     (o, plan)
-}
-
-fn pose(v: &Value) -> Isometry3<f64> {
-    let x: Vec<f64> = serde_json::from_value(v["xyz"].clone()).unwrap();
-    let q: Vec<f64> = serde_json::from_value(v["quat"].clone()).unwrap();
-    Isometry3::from_parts(
-        Translation3::new(x[0], x[1], x[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
-    )
 }
 
 /// The arm's joints at time `t` from the plan's motions (resting between them).

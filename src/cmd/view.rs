@@ -3,7 +3,7 @@
 //! screenshot of that page at time T taken by headless Chromium (Debian's `chromium`; WebGL
 //! through SwiftShader, no GPU needed). Exit 0 when written, 2 on bad input (one line naming
 //! the file and what is wrong) or when Chromium is missing or fails; nothing is written half.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};
 
@@ -12,7 +12,7 @@ use clap::{ArgGroup, Args};
 use relay::planfile::PlanFile;
 use relay::scenario::Scenario;
 use relay::svg::write_whole;
-use relay::view::{DEFAULT_RATE, ViewError, ViewOptions, frames, page};
+use relay::view::{DEFAULT_RATE, ViewError, ViewOptions, chromium_command, frames, page};
 
 use crate::exit::CmdResult;
 
@@ -127,7 +127,10 @@ fn screenshot(html: &str, at: f64, (w, h): (u32, u32)) -> anyhow::Result<Vec<u8>
     let mut cmd = chromium_command(&dir.0.join("profile"));
     cmd.arg(format!("--window-size={w},{h}"))
         .arg(format!("--screenshot={}", shot.display()))
-        .arg(format!("file://{}#t={at}", page_path.display()));
+        .arg(format!(
+            "file://{}#t={at}&size={w}x{h}",
+            page_path.display()
+        ));
     let output = run_chromium(cmd)?;
     let bytes = std::fs::read(&shot).map_err(|_| {
         anyhow!(
@@ -140,25 +143,6 @@ fn screenshot(html: &str, at: f64, (w, h): (u32, u32)) -> anyhow::Result<Vec<u8>
         bail!("chromium's screenshot is not a PNG");
     }
     Ok(bytes)
-}
-
-/// Headless Chromium with WebGL on the CPU (SwiftShader through ANGLE), its own profile in
-/// `profile`, and a virtual-time budget so that it screenshots once the page has loaded.
-pub fn chromium_command(profile: &Path) -> Command {
-    let program = std::env::var_os("RELAY_CHROMIUM").unwrap_or_else(|| "chromium".into());
-    let mut cmd = Command::new(program);
-    cmd.args([
-        "--headless=new",
-        "--no-sandbox",
-        "--use-angle=swiftshader",
-        "--enable-unsafe-swiftshader",
-        "--hide-scrollbars",
-        "--no-first-run",
-        "--disable-extensions",
-        "--virtual-time-budget=5000",
-    ])
-    .arg(format!("--user-data-dir={}", profile.display()));
-    cmd
 }
 
 /// Runs Chromium to the end (killed after [`CHROMIUM_TIMEOUT`]); a missing Chromium is an error

@@ -11,6 +11,8 @@
 //! Wire format of the data in the page (`<script type="application/json" id="plan-data">`):
 //! [`ViewData`], serialised with serde; poses are `[x, y, z, qx, qy, qz, qw]` rounded to
 //! 1e-4 (m and quaternion units), frame `k` is at `t = min(k / rate, makespan)`.
+use std::path::Path;
+use std::process::Command;
 use std::sync::Arc;
 
 use motion::scene::{Scene, SceneError};
@@ -77,6 +79,27 @@ pub enum ViewError {
     /// The planning scene refused a query (an internal error: the input was checked).
     #[error("the scene refused a query: {0}")]
     Scene(#[from] SceneError),
+}
+
+/// Headless Chromium with WebGL on the CPU (SwiftShader through ANGLE), its own profile in
+/// `profile`, and a virtual-time budget so that it acts once the page has loaded; the program
+/// is `RELAY_CHROMIUM` if set, else `chromium` on the PATH. Add `--screenshot=FILE` or
+/// `--dump-dom`, `--window-size=W,H` and the page's URL (`file://PAGE#t=T&size=WxH`).
+pub fn chromium_command(profile: &Path) -> Command {
+    let program = std::env::var_os("RELAY_CHROMIUM").unwrap_or_else(|| "chromium".into());
+    let mut cmd = Command::new(program);
+    cmd.args([
+        "--headless=new",
+        "--no-sandbox",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--hide-scrollbars",
+        "--no-first-run",
+        "--disable-extensions",
+        "--virtual-time-budget=5000",
+    ])
+    .arg(format!("--user-data-dir={}", profile.display()));
+    cmd
 }
 
 fn bad(place: impl Into<String>, problem: PlanProblem) -> ViewError {

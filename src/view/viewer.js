@@ -1,15 +1,20 @@
 // relay view: plays a plan on one clock. Every pose comes from the data Relay wrote into the
 // page (#plan-data, see src/view/mod.rs); this script only draws them. `#t=T` in the address
-// shows the frame at T seconds, paused (what `relay view --png` screenshots).
+// shows the frame at T seconds, paused, and `size=WxH` fixes the picture's size in pixels (what
+// `relay view --png` screenshots: `#t=T&size=WxH`).
 "use strict";
 (function () {
   const data = JSON.parse(document.getElementById("plan-data").textContent);
+  const params = new URLSearchParams(location.hash.slice(1));
+  const fixedSize = /^(\d+)x(\d+)$/.exec(params.get("size") || "");
+  const width = () => fixedSize ? Number(fixedSize[1]) : window.innerWidth;
+  const height = () => fixedSize ? Number(fixedSize[2]) : window.innerHeight;
   THREE.Object3D.DefaultUp.set(0, 0, 1);
 
   const view = document.getElementById("view");
   const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
   renderer.setPixelRatio(window.devicePixelRatio || 1);
-  renderer.setSize(window.innerWidth, window.innerHeight);
+  renderer.setSize(width(), height());
   view.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xf4f5f7);
@@ -119,8 +124,8 @@
   grid.position.set(centre.x, centre.y, Math.min(bounds.min.z, 0));
   scene.add(grid);
 
-  const camera = new THREE.PerspectiveCamera(40, window.innerWidth / window.innerHeight, 0.01, 100);
-  camera.position.copy(centre).add(new THREE.Vector3(0.9, -1.3, 0.9).normalize().multiplyScalar(size * 1.1));
+  const camera = new THREE.PerspectiveCamera(40, width() / height(), 0.01, 100);
+  camera.position.copy(centre).add(new THREE.Vector3(0.8, -1.2, 1.3).normalize().multiplyScalar(size * 1.1));
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(centre);
   controls.update();
@@ -174,7 +179,7 @@
     for (let c = 0; c < 8; c++) {
       const p = new THREE.Vector3(c & 1 ? box.max.x : box.min.x, c & 2 ? box.max.y : box.min.y,
         c & 4 ? box.max.z : box.min.z).project(camera);
-      const x = (p.x + 1) / 2 * window.innerWidth, y = (1 - p.y) / 2 * window.innerHeight;
+      const x = (p.x + 1) / 2 * width(), y = (1 - p.y) / 2 * height();
       x0 = Math.min(x0, x); y0 = Math.min(y0, y); x1 = Math.max(x1, x); y1 = Math.max(y1, y);
     }
     return [x0, y0, x1, y1].map(Math.round);
@@ -189,7 +194,7 @@
       arms: data.arms.map((a, i) => ({ id: a.id, task: taskOf(i, t), box: screenBox(armBodies[i]) })),
       objects: screenBox(objectBodies),
       panel: [panel.left, panel.top, panel.right, panel.bottom].map(Math.ceil),
-      size: [window.innerWidth, window.innerHeight],
+      size: [width(), height()],
     });
   }
 
@@ -213,14 +218,14 @@
   };
   slider.oninput = () => { setPlaying(false); show(Number(slider.value) / data.rate); };
   window.onresize = () => {
-    camera.aspect = window.innerWidth / window.innerHeight;
+    camera.aspect = width() / height();
     camera.updateProjectionMatrix();
-    renderer.setSize(window.innerWidth, window.innerHeight);
+    renderer.setSize(width(), height());
     show(t);
   };
 
-  const fixed = /(?:^#|&)t=([0-9.eE+-]+)/.exec(location.hash);
-  show(fixed ? Number(fixed[1]) : 0);
+  const fixed = params.has("t");
+  show(fixed ? Number(params.get("t")) : 0);
   setPlaying(!fixed);
   requestAnimationFrame(tick);
 })();

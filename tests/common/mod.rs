@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+
 /// Runs the `relay` binary with `args` in the repository's root.
 pub fn relay(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_relay"))
@@ -50,4 +52,14 @@ pub fn promised_routes(text: &str) -> Vec<Vec<String>> {
         .filter_map(|l| l.trim().strip_prefix('#')?.trim().strip_prefix("route:"))
         .map(|r| r.split("->").map(|s| s.trim().to_owned()).collect())
         .collect()
+}
+
+/// A pose of a plan file, `{"xyz": [x, y, z], "quat": [w, x, y, z]}`.
+pub fn pose(v: &serde_json::Value) -> Isometry3<f64> {
+    let x: Vec<f64> = serde_json::from_value(v["xyz"].clone()).unwrap();
+    let q: Vec<f64> = serde_json::from_value(v["quat"].clone()).unwrap();
+    Isometry3::from_parts(
+        Translation3::new(x[0], x[1], x[2]),
+        UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
+    )
 }
