@@ -323,6 +323,7 @@ fn screenshots_at_the_start_and_the_end_differ_where_an_arm_moved_only() {
                 }
             }
         }
+        eprintln!("arm {name}: {changed} of {total} pixels changed where it moved");
         assert!(
             changed * 20 > total,
             "arm {name}: only {changed} of {total} pixels changed where it moved"
@@ -337,6 +338,7 @@ fn screenshots_at_the_start_and_the_end_differ_where_an_arm_moved_only() {
             }
         }
     }
+    eprintln!("elsewhere: {changed} of {total} pixels changed");
     assert!(
         total > a.width * a.height / 3,
         "too little still background"

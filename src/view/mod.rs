@@ -214,6 +214,20 @@ pub struct MotionData {
     pub end: f64,
 }
 
+/// A stretch of time during which an arm holds an object (from its attach to its detach, or
+/// to the taker's attach at a handover).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoldData {
+    /// Index in [`ViewData::arms`].
+    pub arm: usize,
+    /// The object.
+    pub object: String,
+    /// From (s).
+    pub from: f64,
+    /// To (s).
+    pub to: f64,
+}
+
 /// A meet point of a task.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MeetData {
@@ -250,6 +264,8 @@ pub struct ViewData {
     pub motions: Vec<MotionData>,
     /// Every meet point.
     pub meet_points: Vec<MeetData>,
+    /// Who holds what when, in time order.
+    pub holds: Vec<HoldData>,
 }
 
 impl ViewData {
@@ -704,6 +720,31 @@ pub fn frames(
             })
         })
         .collect();
+    let mut holds: Vec<HoldData> = Vec::new();
+    let mut open: Vec<Option<usize>> = vec![None; scenario.objects.len()];
+    for e in &checked.events {
+        let current = open[e.object];
+        match e.action {
+            GraspAction::Attach => {
+                if let Some(h) = current {
+                    holds[h].to = e.t;
+                }
+                open[e.object] = Some(holds.len());
+                holds.push(HoldData {
+                    arm: e.arm,
+                    object: scenario.objects[e.object].solid.id.clone(),
+                    from: e.t,
+                    to: makespan,
+                });
+            }
+            GraspAction::Detach => {
+                if let Some(h) = current.filter(|&h| holds[h].arm == e.arm) {
+                    holds[h].to = e.t;
+                    open[e.object] = None;
+                }
+            }
+        }
+    }
     Ok(ViewData {
         scenario: scenario.name.clone(),
         makespan,
@@ -724,5 +765,83 @@ pub fn frames(
         poses,
         motions,
         meet_points,
+        holds,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use motion::scene::Geometry;
+    use nalgebra::{Point3, Vector3};
+
+    #[test]
+    fn shapes_keep_their_sizes_and_meshes_their_triangles() {
+        let shape = |g: Geometry| g.to_parry().unwrap().0;
+        assert_eq!(
+            shape_data(&shape(Geometry::cuboid(0.1, 0.2, 0.3))),
+            ShapeData::Box {
+                size: [0.1, 0.2, 0.3]
+            }
+        );
+        assert_eq!(
+            shape_data(&shape(Geometry::Cylinder {
+                radius: 0.05,
+                length: 0.4
+            })),
+            ShapeData::Cylinder {
+                radius: 0.05,
+                length: 0.4
+            }
+        );
+        let ShapeData::Capsule { a, b, radius } = shape_data(&shape(Geometry::Capsule {
+            radius: 0.1,
+            length: 0.5,
+        })) else {
+            panic!("a capsule");
+        };
+        assert_eq!(radius, 0.1);
+        assert!((Vector3::from(b) - Vector3::from(a)).norm() - 0.5 < 1e-12);
+        let tetra = Geometry::TriangleMesh {
+            vertices: vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+                Point3::new(0.0, 0.0, 1.0),
+            ],
+            triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        };
+        let ShapeData::Mesh {
+            vertices,
+            triangles,
+        } = shape_data(&shape(tetra))
+        else {
+            panic!("a mesh");
+        };
+        assert_eq!((vertices.len(), triangles.len()), (12, 12));
+    }
+
+    #[test]
+    fn no_string_of_the_data_closes_the_script_element() {
+        let data = ViewData {
+            scenario: "</script><b>".into(),
+            makespan: 0.0,
+            rate: 1.0,
+            frames: 1,
+            arms: Vec::new(),
+            bodies: Vec::new(),
+            tracks: 0,
+            poses: Vec::new(),
+            motions: Vec::new(),
+            meet_points: Vec::new(),
+            holds: Vec::new(),
+        };
+        let html = page(&data);
+        let start = html.find("id=\"plan-data\">").unwrap();
+        let end = start + html[start..].find("</script>").unwrap();
+        let json: serde_json::Value =
+            serde_json::from_str(&html[start + "id=\"plan-data\">".len()..end]).unwrap();
+        assert_eq!(json["scenario"], "</script><b>");
+        assert!(html.contains("<title>relay view — &lt;/script&gt;&lt;b&gt;</title>"));
+    }
 }

@@ -27,13 +27,14 @@ const ERROR_HOOK_JS: &str = r#"
 
 const STYLE: &str = r#"
 html, body { margin: 0; height: 100%; overflow: hidden; font: 13px/1.4 sans-serif; }
+body { position: relative; }
 #view { position: absolute; inset: 0; }
-#panel { position: absolute; left: 8px; top: 8px; padding: 8px 10px; background: rgba(255,255,255,0.88);
+#panel { position: absolute; left: 8px; bottom: 8px; padding: 8px 10px; background: rgba(255,255,255,0.88);
   border: 1px solid #ccd; border-radius: 4px; min-width: 280px; }
 #panel h1 { font-size: 14px; margin: 0 0 6px; }
 #time { width: 100%; }
 .swatch { display: inline-block; width: 10px; height: 10px; margin-right: 5px; border-radius: 2px; }
-#errors { position: absolute; right: 8px; bottom: 8px; margin: 0; color: #b00; background: #fff; }
+#errors { position: absolute; right: 8px; top: 8px; margin: 0; color: #b00; background: #fff; }
 #status { display: none; }
 "#;
 

@@ -9,6 +9,11 @@
   const fixedSize = /^(\d+)x(\d+)$/.exec(params.get("size") || "");
   const width = () => fixedSize ? Number(fixedSize[1]) : window.innerWidth;
   const height = () => fixedSize ? Number(fixedSize[2]) : window.innerHeight;
+  if (fixedSize) {
+    // The page is this size whatever the window's (the panel's place included).
+    document.body.style.width = width() + "px";
+    document.body.style.height = height() + "px";
+  }
   THREE.Object3D.DefaultUp.set(0, 0, 1);
 
   const view = document.getElementById("view");
@@ -152,8 +157,12 @@
     for (const m of data.motions) {
       if (m.arm === arm && m.start <= time && time <= m.end) now = m;
     }
-    if (!now) return "resting";
-    return now.kind + (now.object ? " " + now.object : "") + " (task " + now.task + ")";
+    if (now) return now.kind + (now.object ? " " + now.object : "") + " (task " + now.task + ")";
+    const held = data.holds.filter((h) => h.arm === arm && h.from <= time && time < h.to);
+    const next = data.motions.find((m) => m.arm === arm && m.start > time);
+    return (next ? "waiting" : "done")
+      + (held.length ? ", holding " + held.map((h) => h.object).join(", ") : "")
+      + (next ? ", then " + next.kind : "");
   }
 
   function show(time) {

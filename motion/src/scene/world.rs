@@ -497,4 +497,28 @@ mod tests {
         fn is<T: Send + Sync + Clone>() {}
         is::<World>();
     }
+
+    #[test]
+    fn link_shapes_come_link_by_link_in_link_name_order() {
+        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
+        let mut world = World::new();
+        world
+            .add_robot(
+                "p",
+                urdf,
+                "panda_link0",
+                "panda_link8",
+                Isometry3::identity(),
+            )
+            .unwrap();
+        let names = world.link_names("p").unwrap();
+        let shapes = world.link_shapes("p").unwrap();
+        assert!(!shapes.is_empty());
+        // In link-name order, each link's shapes together.
+        let order: Vec<usize> = shapes
+            .iter()
+            .map(|(l, _, _)| names.iter().position(|n| n == l).unwrap())
+            .collect();
+        assert!(order.windows(2).all(|w| w[0] <= w[1]), "{order:?}");
+    }
 }
