@@ -395,12 +395,7 @@ fn close(a: &Isometry3<f64>, b: &Isometry3<f64>, what: &str) {
 fn the_pages_poses_are_the_kinematics_of_the_plan() {
     let plan = read_json(movo_plan());
     let s = Scenario::load(repo(MOVO)).unwrap();
-    let page = view_page("movo_tables_10hz.html", &["--rate", "10"]);
-    let html = std::fs::read_to_string(&page).unwrap();
-    let open_tag = "<script type=\"application/json\" id=\"plan-data\">";
-    let start = html.find(open_tag).unwrap() + open_tag.len();
-    let end = start + html[start..].find("</script>").unwrap();
-    let data: Value = serde_json::from_str(&html[start..end]).unwrap();
+    let data = page_data(&view_page("movo_tables_10hz.html", &["--rate", "10"]));
     let makespan = plan["makespan"].as_f64().unwrap();
     let frames = (makespan * 10.0).ceil() as usize + 1;
     assert_eq!(data["frames"], frames);
@@ -472,6 +467,62 @@ fn the_pages_poses_are_the_kinematics_of_the_plan() {
         }
     }
     assert!(checked_held > 0, "no frame with the can in the left hand");
+}
+
+/// The pose data written into a page.
+fn page_data(page: &Path) -> Value {
+    let html = std::fs::read_to_string(page).unwrap();
+    let open_tag = "<script type=\"application/json\" id=\"plan-data\">";
+    let start = html.find(open_tag).unwrap() + open_tag.len();
+    let end = start + html[start..].find("</script>").unwrap();
+    serde_json::from_str(&html[start..end]).unwrap()
+}
+
+#[test]
+fn a_base_move_moves_the_base_at_its_time() {
+    let plan = artefacts().join("mobile.plan.json");
+    let page = artefacts().join("mobile.html");
+    let scenario = "tests/data/plan_mobile.toml";
+    for args in [
+        vec!["plan", scenario, "-o", plan.to_str().unwrap()],
+        vec![
+            "view",
+            scenario,
+            plan.to_str().unwrap(),
+            "-o",
+            page.to_str().unwrap(),
+            "--rate",
+            "10",
+        ],
+    ] {
+        let o = relay(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let moves = read_json(&plan)["base_moves"].clone();
+    let t = moves[0]["t"].as_f64().unwrap();
+    let data = page_data(&page);
+    let tracks = data["tracks"].as_u64().unwrap() as usize;
+    let base = data["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["name"] == "right/link_1")
+        .expect("the right arm's first link is drawn");
+    let track = base["track"].as_u64().unwrap() as usize;
+    // link_1 turns about the base's origin: its origin is the base's.
+    let y_at = |frame: usize| {
+        data["poses"][(frame * tracks + track) * 7 + 1]
+            .as_f64()
+            .unwrap()
+    };
+    let before = (t * 10.0).floor() as usize;
+    assert!(before as f64 / 10.0 < t);
+    assert!((y_at(before) - 0.65).abs() < 1e-4, "{}", y_at(before));
+    assert!(
+        (y_at(before + 1) - 0.95).abs() < 1e-4,
+        "{}",
+        y_at(before + 1)
+    );
 }
 
 #[test]

@@ -500,17 +500,7 @@ mod tests {
 
     #[test]
     fn link_shapes_come_link_by_link_in_link_name_order() {
-        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/robots/panda.urdf");
-        let mut world = World::new();
-        world
-            .add_robot(
-                "p",
-                urdf,
-                "panda_link0",
-                "panda_link8",
-                Isometry3::identity(),
-            )
-            .unwrap();
+        let world = super::super::lone_panda_world();
         let names = world.link_names("p").unwrap();
         let shapes = world.link_shapes("p").unwrap();
         assert!(!shapes.is_empty());
