@@ -83,14 +83,17 @@ fn chromium(profile: &str) -> Command {
 /// What the page says after loading at time `t` (`--dump-dom`): the text of `#errors` and the
 /// JSON of `#status`.
 fn open(page: &Path, t: f64, profile: &str) -> (String, Option<Value>) {
+    open_url(
+        &format!("file://{}#t={t}&size={}x{}", page.display(), SIZE.0, SIZE.1),
+        profile,
+    )
+}
+
+/// [`open`] of any address of a page (without `#t=`, the page plays).
+fn open_url(url: &str, profile: &str) -> (String, Option<Value>) {
     let o = chromium(profile)
         .arg("--dump-dom")
-        .arg(format!(
-            "file://{}#t={t}&size={}x{}",
-            page.display(),
-            SIZE.0,
-            SIZE.1
-        ))
+        .arg(url)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
@@ -192,6 +195,11 @@ fn the_page_opens_in_chromium_without_errors_and_holds_every_body() {
         .map(|a| a["id"].as_str().unwrap())
         .collect();
     assert_eq!(arms, ["left", "right"]);
+    // Opened plain, it plays: the clock runs, and nothing fails on the way.
+    let (errors, status) = open_url(&format!("file://{}", page.display()), "playing");
+    assert_eq!(errors, "", "the playing page raised errors");
+    let t = status.expect("status")["t"].as_f64().unwrap();
+    assert!(t > 0.0, "the clock did not run: t = {t}");
 }
 
 #[test]
@@ -597,9 +605,11 @@ fn bad_input_is_one_line_and_exit_2_and_writes_nothing() {
         assert!(err.contains(says), "{args:?}: expected '{says}' in: {err}");
         assert!(!out.exists(), "{args:?} wrote {o}");
     }
-    // Without Chromium, --png says how to get it, and writes nothing.
+    // Without Chromium, --png says how to get it, and writes nothing (not even the page).
+    let png = artefacts().join("never.png");
+    let _ = std::fs::remove_file(&png);
     let r = Command::new(env!("CARGO_BIN_EXE_relay"))
-        .args(["view", MOVO, &good, "--png", o])
+        .args(["view", MOVO, &good, "-o", o, "--png", png.to_str().unwrap()])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("RELAY_CHROMIUM", "/no/such/chromium")
         .output()
@@ -610,5 +620,6 @@ fn bad_input_is_one_line_and_exit_2_and_writes_nothing() {
         err.contains("/no/such/chromium: not found: --png needs headless Chromium"),
         "{err}"
     );
-    assert!(!out.exists());
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(!out.exists() && !png.exists());
 }

@@ -74,6 +74,18 @@ pub fn run(args: &ViewArgs) -> CmdResult {
         );
     }
     let html = page(&data);
+    // The screenshot first: when Chromium fails, neither file is written.
+    let shot = match &args.png {
+        Some(png) => {
+            let started = Instant::now();
+            Some((
+                png,
+                screenshot(&html, args.at, args.size)?,
+                started.elapsed(),
+            ))
+        }
+        None => None,
+    };
     if let Some(out) = &args.output {
         write_whole(out, html.as_bytes())?;
         eprintln!(
@@ -85,16 +97,14 @@ pub fn run(args: &ViewArgs) -> CmdResult {
             data.bodies.len()
         );
     }
-    if let Some(png) = &args.png {
-        let started = Instant::now();
-        let bytes = screenshot(&html, args.at, args.size)?;
+    if let Some((png, bytes, took)) = shot {
         write_whole(png, &bytes)?;
         eprintln!(
             "view: {} at t={} s ({} KB, Chromium took {:.1} s)",
             png.display(),
             args.at,
             bytes.len() / 1024,
-            started.elapsed().as_secs_f64()
+            took.as_secs_f64()
         );
     }
     Ok(ExitCode::SUCCESS)
