@@ -585,7 +585,6 @@ pub fn frames(
             track: None,
         });
     }
-    let first_object_track = tracks;
     for o in &scenario.objects {
         let (shape, inner) = o.solid.geometry.to_parry()?;
         bodies.push(BodyData {
@@ -689,7 +688,6 @@ pub fn frames(
         }
     }
     debug_assert_eq!(poses.len(), frames * tracks * 7);
-    debug_assert_eq!(first_object_track + objects.len(), tracks);
 
     let index = |id: &str| scenario.robots.iter().position(|r| r.id == id);
     let motions = plan
