@@ -180,7 +180,7 @@ pub struct BodyData {
     pub arm: Option<usize>,
     /// Its shapes in its frame.
     pub shapes: Vec<PlacedShape>,
-    /// Its pose when it never moves.
+    /// Its pose when it never moves (obstacles; links and objects that stay put).
     pub pose: Option<[f64; 7]>,
     /// Else its index among the moving bodies ([`ViewData::poses`]).
     pub track: Option<usize>,
@@ -352,6 +352,39 @@ fn placed(shape: &SharedShape, pose: &Isometry3<f64>) -> PlacedShape {
         shape: shape_data(shape),
         pose: to_array(pose),
     }
+}
+
+/// Bodies whose pose is the same in every frame (a fixed mount on a base that never moves)
+/// get it as their `pose` and lose their track; the others' tracks are numbered anew.
+fn drop_still_tracks(bodies: &mut [BodyData], tracks: usize, poses: Vec<f64>) -> (usize, Vec<f64>) {
+    let frames = poses.len() / (7 * tracks).max(1);
+    let at = |frame: usize, k: usize| &poses[(frame * tracks + k) * 7..][..7];
+    let still: Vec<bool> = (0..tracks)
+        .map(|k| (1..frames).all(|f| at(f, k) == at(0, k)))
+        .collect();
+    let mut renumber = vec![None; tracks];
+    let mut kept = 0;
+    for k in 0..tracks {
+        if !still[k] {
+            renumber[k] = Some(kept);
+            kept += 1;
+        }
+    }
+    for b in bodies.iter_mut() {
+        if let Some(k) = b.track {
+            if still[k] {
+                b.pose = Some(at(0, k).try_into().expect("seven numbers"));
+            }
+            b.track = renumber[k];
+        }
+    }
+    let mut out = Vec::with_capacity(frames * kept * 7);
+    for f in 0..frames {
+        for k in (0..tracks).filter(|&k| !still[k]) {
+            out.extend_from_slice(at(f, k));
+        }
+    }
+    (kept, out)
 }
 
 /// The colour of robot `i`: the one the SVG views give it.
@@ -688,6 +721,7 @@ pub fn frames(
         }
     }
     debug_assert_eq!(poses.len(), frames * tracks * 7);
+    let (tracks, poses) = drop_still_tracks(&mut bodies, tracks, poses);
 
     let index = |id: &str| scenario.robots.iter().position(|r| r.id == id);
     let motions = plan
