@@ -3,9 +3,10 @@
 #   OMPL 1.5.2 (libompl-dev), Orocos KDL 1.5.1 (liborocos-kdl-dev), Eigen, libclang for bindgen,
 #   pkg-config and a C++17 compiler; SQLite (libsqlite3-dev) for rusqlite's Planner Arena
 #   databases, and OMPL's own ompl_benchmark_statistics (ompl-demos, with python3-matplotlib),
-#   which tests/arena.rs runs on them.
+#   which tests/arena.rs runs on them; headless Chromium for `relay view --png` and the browser
+#   test of the viewer (tests/view.rs; WebGL runs on the CPU, no GPU needed).
 set -euo pipefail
-packages=(libompl-dev liborocos-kdl-dev libeigen3-dev libclang-dev pkg-config g++ libsqlite3-dev ompl-demos)
+packages=(libompl-dev liborocos-kdl-dev libeigen3-dev libclang-dev pkg-config g++ libsqlite3-dev ompl-demos chromium)
 missing=()
 for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,3 +10,4 @@ pub mod run;
 pub mod scenario;
 pub mod svg;
 pub mod validate;
+pub mod view;

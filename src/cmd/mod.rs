@@ -14,3 +14,4 @@ pub mod progress;
 pub mod run;
 pub mod ssg;
 pub mod validate;
+pub mod view;
