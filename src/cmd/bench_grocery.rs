@@ -94,7 +94,13 @@ pub fn run_bench(args: &GroceryBenchArgs) -> CmdResult {
             let (mut ok, mut plan_ms, mut exec, mut repairs, mut replans) =
                 (0usize, Vec::new(), Vec::new(), Vec::new(), Vec::new());
             let mut failures = Vec::new();
+            let bar = super::progress::bar(
+                args.problems,
+                format!("{} {n} items", change.name()),
+                args.json,
+            );
             for k in 0..args.problems {
+                bar.inc(1);
                 let seed = args.seed + k as u64;
                 let path = super::generate::generate_into(&template, n, change, seed, &args.dir)?;
                 let scenario = Scenario::load(&path)?;
@@ -120,6 +126,7 @@ pub fn run_bench(args: &GroceryBenchArgs) -> CmdResult {
                     Err(e) => failures.push(format!("seed {seed}: {e}")),
                 }
             }
+            bar.finish_and_clear();
             let line = Line {
                 change: change.name(),
                 objects: n,

@@ -76,7 +76,10 @@ pub fn run(args: &RunArgs) -> CmdResult {
         options.seed = s;
         options.planner.seed = s;
     }
-    let done = match run_scenario(&scenario, &options) {
+    let spinner = super::progress::spinner(format!("running {}", scenario.name), args.json);
+    let result = run_scenario(&scenario, &options);
+    spinner.finish_and_clear();
+    let done = match result {
         Ok(r) => r,
         Err(RunError::Scenario(e)) => return Err(e.into()),
         Err(RunError::Pddl(e)) => return Err(e.into()),
