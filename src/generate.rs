@@ -79,7 +79,7 @@ pub struct Generated {
 }
 
 /// Whether a generated problem is feasible in its clutter (every item can be picked where it
-/// stands, the target put at its goal, and after the change still picked and put there; the
+/// stands, the target put at its goal — held there and above it — and after the change still picked and put there; the
 /// moved target out of reach of the arms that reached it): `Err(why)` when not.
 pub fn feasible(scenario: &Scenario, g: &Generated) -> Result<Result<(), String>, GenError> {
     let mut probe = crate::run::Probe::new(scenario)?;
@@ -94,7 +94,7 @@ pub fn feasible(scenario: &Scenario, g: &Generated) -> Result<Result<(), String>
     }
     let (t, goal) = g.goal;
     let start = probe.pose(t)?;
-    if probe.holders(t, &goal)?.is_empty() {
+    if probe.placers(t, &goal)?.is_empty() {
         return Ok(Err("no arm can put the target at its goal".into()));
     }
     let mut at = start;
@@ -112,7 +112,7 @@ pub fn feasible(scenario: &Scenario, g: &Generated) -> Result<Result<(), String>
         for &r in robots {
             probe.move_base(r, *pose)?;
         }
-        if probe.holders(t, &at)?.is_empty() || probe.holders(t, &goal)?.is_empty() {
+        if probe.holders(t, &at)?.is_empty() || probe.placers(t, &goal)?.is_empty() {
             return Ok(Err(
                 "after the base moved no arm can pick the target or put it at its goal".into(),
             ));

@@ -993,6 +993,46 @@ fn handover(
     Ok(Ok(attach))
 }
 
+/// Arm `r` (holding nothing) goes back to `home` with a planned motion (a retreat that frees
+/// the arms that work next), from `state`; `Ok(None)` when no path was found (it stays).
+/// Steps are numbered from `offset`.
+pub(crate) fn retreat_home(
+    cx: &mut Context<'_>,
+    task: usize,
+    object: usize,
+    r: usize,
+    home: &[f64],
+    state: &State,
+    offset: usize,
+) -> Result<Option<(Vec<Step>, State)>, PlanError> {
+    let object_id = cx
+        .world
+        .object_ids()
+        .nth(object)
+        .unwrap_or_default()
+        .to_owned();
+    let mut b = Builder {
+        cx,
+        task,
+        object,
+        object_id,
+        state: state.clone(),
+        steps: Vec::new(),
+        offset,
+    };
+    match b.planned(
+        r,
+        home,
+        MotionKindJson::Retreat,
+        false,
+        true,
+        "retreat home",
+    )? {
+        Ok(_) => Ok(Some((b.steps, b.state))),
+        Err(_) => Ok(None),
+    }
+}
+
 /// The meet points of one handover in `state`: `giver` holding `object` with `g_giver`, the
 /// taker taking it with `g_taker`, up to `k`, best first, each verified (FK, limits,
 /// clearance in the motion scene), or the search's explanation when there is none.

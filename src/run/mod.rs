@@ -535,9 +535,47 @@ impl<'a> Sim<'a> {
         });
         self.entries.push((task, chain.to_vec(), legs.meet_points));
         self.held.remove(&object);
+        let keeper = legs.held.as_ref().map(|_| *chain.last().expect("an arm"));
         if let Some(g) = legs.held {
             self.held
                 .insert(object, (*chain.last().expect("an arm"), g));
+        }
+        // The arms that let go go home, freeing the cell for the arms that work next (the
+        // thesis's retreat); one that finds no path stays where it is.
+        let mut duration = duration;
+        let mut seen = Vec::new();
+        for &r in chain {
+            if Some(r) == keeper || seen.contains(&r) || self.held.values().any(|(a, _)| *a == r) {
+                continue;
+            }
+            seen.push(r);
+            let Some(home) = self.scenario.robots[r].start.clone() else {
+                continue;
+            };
+            let id = self.cx.robot(r);
+            let here = self.state.configuration(self.cx.world, &id)?.to_vec();
+            if here.iter().zip(&home).all(|(a, b)| (a - b).abs() < 1e-6) {
+                continue;
+            }
+            if let Some((steps, end)) = chain::retreat_home(
+                &mut self.cx,
+                task,
+                object,
+                r,
+                &home,
+                &self.state,
+                self.steps.len(),
+            )? {
+                duration += steps
+                    .iter()
+                    .map(|s| match &s.what {
+                        StepKind::Motion { trajectory, .. } => trajectory.duration(),
+                        _ => 0.0,
+                    })
+                    .sum::<f64>();
+                self.state = end;
+                self.steps.extend(steps);
+            }
         }
         self.clock += duration;
         Ok(Ok(duration))
@@ -1136,6 +1174,21 @@ impl Probe {
 
     /// The robots that can hold object `o` at `pose` (the others where they stand).
     pub fn holders(&mut self, o: usize, pose: &Isometry3<f64>) -> Result<Vec<usize>, RunError> {
+        self.who(o, pose, false)
+    }
+
+    /// The robots that can put object `o` down at `pose`: hold it there and above it (backed
+    /// off along the grasp's approach axis) with one grasp, as the place leg needs.
+    pub fn placers(&mut self, o: usize, pose: &Isometry3<f64>) -> Result<Vec<usize>, RunError> {
+        self.who(o, pose, true)
+    }
+
+    fn who(
+        &mut self,
+        o: usize,
+        pose: &Isometry3<f64>,
+        place: bool,
+    ) -> Result<Vec<usize>, RunError> {
         let config = self.scenario.planner.clone();
         let mut cx = Context {
             world: &self.world,
@@ -1168,7 +1221,22 @@ impl Probe {
                         .map_err(PlanError::from)?;
                 }
             }
-            if chain::can_hold_at(&mut cx, &st, r, o, pose, None)? {
+            let ok = if place {
+                let mut any = false;
+                for g in chain::grasps_of(&cx, o)?
+                    .iter()
+                    .take(self.scenario.objects[o].grasps.len())
+                {
+                    if chain::can_place(&mut cx, &st, r, o, pose, g)? {
+                        any = true;
+                        break;
+                    }
+                }
+                any
+            } else {
+                chain::can_hold_at(&mut cx, &st, r, o, pose, None)?
+            };
+            if ok {
                 out.push(r);
             }
         }
