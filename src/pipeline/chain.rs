@@ -83,6 +83,36 @@ pub(crate) enum Finish {
     Hold(Option<Isometry3<f64>>),
 }
 
+impl<'a> Context<'a> {
+    /// A context for `scenario`'s arms `arms` (at the current step), no time spent yet.
+    pub(crate) fn new(
+        scenario: &'a Scenario,
+        world: &'a Arc<World>,
+        arms: Vec<ArmInfo>,
+        config: &'a PlannerConfig,
+        limits: &'a [TimingLimits],
+        seed: u64,
+    ) -> Context<'a> {
+        Context {
+            world,
+            scenario_path: scenario.path.clone(),
+            arms,
+            settings: &scenario.plan,
+            config,
+            limits,
+            seed,
+            touch_worlds: HashMap::new(),
+            motion_s: 0.0,
+            meetpoint_s: 0.0,
+            calls: 0,
+        }
+    }
+}
+
+fn id_of_object(world: &World, o: usize) -> String {
+    world.object_ids().nth(o).unwrap_or_default().to_owned()
+}
+
 fn id(world: &World, r: usize) -> String {
     world.robot_ids().nth(r).unwrap_or_default().to_owned()
 }
@@ -218,7 +248,28 @@ struct Builder<'c, 'a> {
     offset: usize,
 }
 
-impl Builder<'_, '_> {
+impl<'c, 'a> Builder<'c, 'a> {
+    /// A builder for task `task` moving object `object`, from `state`, numbering its steps
+    /// from `offset`.
+    fn new(
+        cx: &'c mut Context<'a>,
+        task: usize,
+        object: usize,
+        state: &State,
+        offset: usize,
+    ) -> Self {
+        let object_id = id_of_object(cx.world, object);
+        Builder {
+            cx,
+            task,
+            object,
+            object_id,
+            state: state.clone(),
+            steps: Vec::new(),
+            offset,
+        }
+    }
+
     fn scene(&self) -> Result<Scene, PlanError> {
         Ok(Scene::new(self.cx.world.clone(), self.state.clone())?)
     }
@@ -558,15 +609,7 @@ pub(crate) fn plan_task(
         (None, _) => options.iter().take(grasps.len()).cloned().collect(),
     };
     for first in firsts {
-        let mut b = Builder {
-            cx,
-            task,
-            object,
-            object_id: object_id.clone(),
-            state: state.clone(),
-            steps: Vec::new(),
-            offset,
-        };
+        let mut b = Builder::new(cx, task, object, state, offset);
         match legs(&mut b, finish, chain, &options, first, held.is_some())? {
             Ok((meet_points, last)) => {
                 return Ok(Some(TaskLegs {
@@ -1005,21 +1048,7 @@ pub(crate) fn retreat_home(
     state: &State,
     offset: usize,
 ) -> Result<Option<(Vec<Step>, State)>, PlanError> {
-    let object_id = cx
-        .world
-        .object_ids()
-        .nth(object)
-        .unwrap_or_default()
-        .to_owned();
-    let mut b = Builder {
-        cx,
-        task,
-        object,
-        object_id,
-        state: state.clone(),
-        steps: Vec::new(),
-        offset,
-    };
+    let mut b = Builder::new(cx, task, object, state, offset);
     match b.planned(
         r,
         home,
@@ -1047,21 +1076,7 @@ pub(crate) fn handover_meet_points(
     g_taker: &Grasp,
     k: usize,
 ) -> Result<(Vec<meetpoint::MeetPoint>, String), PlanError> {
-    let object_id = cx
-        .world
-        .object_ids()
-        .nth(object)
-        .unwrap_or_default()
-        .to_owned();
-    let mut b = Builder {
-        cx,
-        task: 0,
-        object,
-        object_id,
-        state: state.clone(),
-        steps: Vec::new(),
-        offset: 0,
-    };
+    let mut b = Builder::new(cx, 0, object, state, 0);
     meet_points_explained(&mut b, giver, taker, g_giver, g_taker, k)
 }
 

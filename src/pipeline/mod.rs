@@ -210,19 +210,14 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
     let mut graph = ScenarioGraph::build(scenario, &world, &reaches, 0)?;
     stages.ssg_ms += t.elapsed().as_secs_f64() * 1e3;
     let limits = chain::timing_limits(scenario, &world)?;
-    let mut cx = chain::Context {
-        world: &world,
-        scenario_path: scenario.path.clone(),
-        arms: graph.arms.clone(),
-        settings: &scenario.plan,
-        config: &options.planner,
-        limits: &limits,
-        seed: options.seed,
-        touch_worlds: HashMap::new(),
-        motion_s: 0.0,
-        meetpoint_s: 0.0,
-        calls: 0,
-    };
+    let mut cx = chain::Context::new(
+        scenario,
+        &world,
+        graph.arms.clone(),
+        &options.planner,
+        &limits,
+        options.seed,
+    );
     let cost = match scenario.plan.route {
         RouteRule::FewestHandovers => Cost::Hops,
         RouteRule::ObstacleCount => Cost::ObstacleCount,
@@ -472,19 +467,14 @@ pub fn meet_points(
     let graph = ScenarioGraph::build(scenario, &world, &reaches, 0)?;
     let limits = chain::timing_limits(scenario, &world)?;
     let planner = scenario.planner.clone();
-    let mut cx = chain::Context {
-        world: &world,
-        scenario_path: scenario.path.clone(),
-        arms: graph.arms.clone(),
-        settings: &scenario.plan,
-        config: &planner,
-        limits: &limits,
+    let mut cx = chain::Context::new(
+        scenario,
+        &world,
+        graph.arms.clone(),
+        &planner,
+        &limits,
         seed,
-        touch_worlds: HashMap::new(),
-        motion_s: 0.0,
-        meetpoint_s: 0.0,
-        calls: 0,
-    };
+    );
     let options = chain::grasps_of(&cx, o)?;
     if options.is_empty() {
         return Err(bad("objects", format!("object '{object}' has no grasps")));

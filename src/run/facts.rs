@@ -41,6 +41,13 @@ pub fn stand_pose(place: &Isometry3<f64>, g: &Geometry, clearance: f64) -> Isome
     place * Translation3::new(0.0, 0.0, lowest(g) + clearance)
 }
 
+/// A pose far below the floor for the `k`-th robot base (`robot`) or object moved out of a
+/// probe's way, apart from every other.
+pub fn out_of_the_way(k: usize, robot: bool) -> Isometry3<f64> {
+    let x = 1000.0 + 10.0 * k as f64;
+    Isometry3::translation(if robot { -x } else { x }, 0.0, -1000.0)
+}
+
 /// PDDL names by role: `(pddl name, index)` of the robots, objects and places it names.
 #[derive(Debug, Clone, Default)]
 pub struct Names {
@@ -155,12 +162,12 @@ impl<'s> Facts<'s> {
             let pose = if k == r {
                 state.base_pose(&world, id)?
             } else {
-                Isometry3::translation(-1000.0 - 10.0 * k as f64, 0.0, -1000.0)
+                out_of_the_way(k, true)
             };
             probe.set_base_pose(&world, id, pose)?;
         }
         for (k, o) in self.scenario.objects.iter().enumerate() {
-            let away = Isometry3::translation(1000.0 + 10.0 * k as f64, 0.0, -1000.0);
+            let away = out_of_the_way(k, false);
             probe.set_object_pose(&world, &o.solid.id, away)?;
         }
         let mut ok = false;

@@ -1056,19 +1056,14 @@ pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<Vec<usize>>>, RunError
     let reaches = Reaches::estimate(scenario, &world)?;
     let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
     let config = scenario.planner.clone();
-    let mut cx = Context {
-        world: &world,
-        scenario_path: scenario.path.clone(),
-        arms: graph.arms.clone(),
-        settings: &scenario.plan,
-        config: &config,
-        limits: &limits,
-        seed: scenario.planner.seed,
-        touch_worlds: HashMap::new(),
-        motion_s: 0.0,
-        meetpoint_s: 0.0,
-        calls: 0,
-    };
+    let mut cx = Context::new(
+        scenario,
+        &world,
+        graph.arms.clone(),
+        &config,
+        &limits,
+        scenario.planner.seed,
+    );
     let mut facts = Facts::new(scenario, spec, Names::default());
     let mut out = Vec::with_capacity(spec.places.len());
     for p in 0..spec.places.len() {
@@ -1097,7 +1092,7 @@ pub fn place_clear(scenario: &Scenario) -> Result<Vec<bool>, RunError> {
     let world = Arc::new(scenario.build_world()?);
     let mut state = scenario.initial_state(&world)?;
     for (k, o) in scenario.objects.iter().enumerate() {
-        let away = Isometry3::translation(1000.0 + 10.0 * k as f64, 0.0, -1000.0);
+        let away = facts::out_of_the_way(k, false);
         state
             .set_object_pose(&world, &o.solid.id, away)
             .map_err(PlanError::from)?;
@@ -1190,19 +1185,14 @@ impl Probe {
         place: bool,
     ) -> Result<Vec<usize>, RunError> {
         let config = self.scenario.planner.clone();
-        let mut cx = Context {
-            world: &self.world,
-            scenario_path: self.scenario.path.clone(),
-            arms: self.arms.clone(),
-            settings: &self.scenario.plan,
-            config: &config,
-            limits: &self.limits,
-            seed: self.scenario.planner.seed,
-            touch_worlds: HashMap::new(),
-            motion_s: 0.0,
-            meetpoint_s: 0.0,
-            calls: 0,
-        };
+        let mut cx = Context::new(
+            &self.scenario,
+            &self.world,
+            self.arms.clone(),
+            &config,
+            &self.limits,
+            self.scenario.planner.seed,
+        );
         let mut out = Vec::new();
         for r in 0..self.scenario.robots.len() {
             let reach = self.arms[r].reach;
@@ -1216,7 +1206,7 @@ impl Probe {
             let mut st = self.state.clone();
             for (k, id) in self.world.robot_ids().enumerate() {
                 if k != r {
-                    let away = Isometry3::translation(-1000.0 - 10.0 * k as f64, 0.0, -1000.0);
+                    let away = facts::out_of_the_way(k, true);
                     st.set_base_pose(&self.world, id, away)
                         .map_err(PlanError::from)?;
                 }
@@ -1289,19 +1279,14 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
     let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
-    let cx = Context {
-        world: &world,
-        scenario_path: scenario.path.clone(),
-        arms: graph.arms.clone(),
-        settings: &scenario.plan,
-        config: &options.planner,
-        limits: &limits,
-        seed: options.seed,
-        touch_worlds: HashMap::new(),
-        motion_s: 0.0,
-        meetpoint_s: 0.0,
-        calls: 0,
-    };
+    let cx = Context::new(
+        scenario,
+        &world,
+        graph.arms.clone(),
+        &options.planner,
+        &limits,
+        options.seed,
+    );
     let facts = Facts::new(scenario, spec, Names::new(spec, scenario, &names));
     let sim = Sim {
         scenario,
