@@ -364,7 +364,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         .collect();
     let mut planned = None;
     for sequential in [options.sequential, true] {
-        let (mut plan, checks) = schedule_and_assemble(
+        let (mut plan, checks, _) = schedule_and_assemble(
             scenario,
             &world,
             &initial,
@@ -555,7 +555,7 @@ pub(crate) fn schedule_and_assemble(
     options: &PlanOptions,
     stages: &Stages,
     sequential: bool,
-) -> Result<(PlanFile, usize), PlanError> {
+) -> Result<(PlanFile, usize, Vec<schedule::Placed>), PlanError> {
     // Schedule.
     let t = Instant::now();
     let task_starts: Vec<f64> = infos.iter().map(|t| t.start_time).collect();
@@ -626,6 +626,7 @@ pub(crate) fn schedule_and_assemble(
                     });
                 }
             }
+            StepKind::Wait { .. } => {}
             StepKind::BaseMove { step } => moves.push(BaseMove {
                 t: p.end,
                 step: *step,
@@ -722,7 +723,8 @@ pub(crate) fn schedule_and_assemble(
         planning_time_s: 0.0,
         stages,
     };
-    Ok((plan, timeline.checks))
+    let placed = timeline.placed().to_vec();
+    Ok((plan, timeline.checks, placed))
 }
 
 /// Every robot must be collision-free where `state` puts it (the start, or after the bases

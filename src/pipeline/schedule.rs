@@ -16,6 +16,9 @@ use nalgebra::Isometry3;
 
 use crate::planfile::{GraspAction, MotionKindJson};
 
+/// The `arm` of a step that belongs to no arm (a [`StepKind::Wait`] of a symbolic action).
+pub(crate) const NO_ARM: usize = usize::MAX;
+
 /// One planned step of an arm.
 #[derive(Debug, Clone)]
 pub(crate) struct Step {
@@ -48,6 +51,9 @@ pub(crate) enum StepKind {
         bases: Vec<(usize, Isometry3<f64>)>,
         objects: Vec<(usize, Isometry3<f64>)>,
     },
+    /// The arm ([`NO_ARM`]: nothing) is busy without moving for `duration` s: what is left
+    /// of a durative action's duration after its motions, or the whole of a symbolic one's.
+    Wait { duration: f64 },
     Event {
         object: usize,
         action: GraspAction,
@@ -133,7 +139,9 @@ impl<'a> Timeline<'a> {
             for &d in &step.deps {
                 ready = ready.max(self.placed[d].end);
             }
-            if let Some(prev) = (0..i).rev().find(|&j| self.steps[j].arm == step.arm) {
+            if step.arm != NO_ARM
+                && let Some(prev) = (0..i).rev().find(|&j| self.steps[j].arm == step.arm)
+            {
                 ready = ready.max(self.placed[prev].end);
             }
             let horizon = self.horizon();
@@ -151,6 +159,10 @@ impl<'a> Timeline<'a> {
                 StepKind::Event { wait, .. } => Placed {
                     start: ready,
                     end: ready + wait,
+                },
+                StepKind::Wait { duration } => Placed {
+                    start: ready,
+                    end: ready + duration,
                 },
                 StepKind::Motion { trajectory, .. } => {
                     let d = trajectory.duration();
@@ -243,6 +255,7 @@ impl<'a> Timeline<'a> {
                 let d = match &self.steps[i].what {
                     StepKind::Motion { trajectory, .. } => trajectory.duration(),
                     StepKind::Event { wait, .. } => *wait,
+                    StepKind::Wait { duration } => *duration,
                     StepKind::BaseMove { .. } | StepKind::Change { .. } => 0.0,
                 };
                 Placed {
@@ -328,7 +341,7 @@ impl<'a> Timeline<'a> {
                         touches.push((self.steps[j].arm, *o));
                     }
                 }
-                StepKind::Motion { .. } => {}
+                StepKind::Motion { .. } | StepKind::Wait { .. } => {}
                 StepKind::BaseMove { step } => {
                     if self.interval(j, extra).end <= t {
                         state.set_step(self.world, *step);

@@ -7,6 +7,13 @@
 //!   — through the pipeline's legs (prioritised motion planning, meet points, grasps), and the
 //!   world moves on: objects attached, carried, released. After it the symbolic effects apply
 //!   and the geometric facts are computed again.
+//! - Time: the executed actions are placed on one clock, both arms moving at once where they
+//!   do not collide (the pipeline's scheduler). An action starts after every earlier action it
+//!   interferes with has ended — taskplan's rule for temporal plans: one reads or changes what
+//!   the other changes, or both use the same arm — so the executed schedule keeps the task
+//!   plan's orderings; in a temporal domain the plan is the search's plan rescheduled by
+//!   `taskplan::temporal::improve`, and a durative action lasts at least its domain duration
+//!   (its arm kept busy after its motions; a `none` action only takes its duration).
 //! - The scenario's events happen before the step they name (`step = k`: before the k-th
 //!   dispatched action; `step = 0`: before planning) or at the first action boundary at or
 //!   after their time on the execution clock (actions one after another).
@@ -35,11 +42,12 @@ use taskplan::dispatch::{
 };
 use taskplan::pddl::{Domain, GroundAtom, Problem};
 use taskplan::plan::Step as PddlStep;
+use taskplan::temporal::ScheduleOptions;
 use taskplan::validate::World as Facts_;
 
 use crate::graph::{Reaches, ScenarioGraph};
 use crate::pipeline::chain::{self, Context, Finish, Grasp, LegFailure};
-use crate::pipeline::schedule::{Step, StepKind};
+use crate::pipeline::schedule::{NO_ARM, Step, StepKind};
 use crate::pipeline::{PlanError, PlanOptions, TaskInfo, schedule_and_assemble};
 use crate::planfile::{PlanFile, Stages};
 use crate::scenario::{
@@ -124,6 +132,15 @@ pub struct StepReport {
     pub planning_ms: f64,
     /// Its motions and waits one after another (s).
     pub execution_s: f64,
+    /// When it started on the executed schedule (s; actions may overlap).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_s: Option<f64>,
+    /// When it ended there (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_s: Option<f64>,
+    /// Its steps.
+    #[serde(skip)]
+    span: Option<std::ops::Range<usize>>,
     /// Scripted events that happened just before it.
     pub events: Vec<String>,
     /// Why it was repaired, re-planned or failed.
@@ -138,6 +155,10 @@ pub struct Totals {
     pub planning_ms: f64,
     /// The executed schedule's makespan (s).
     pub execution_s: f64,
+    /// A temporal domain's first plan: the makespan of its schedule with the domain's
+    /// durations (s), before any geometry.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planned_makespan_s: Option<f64>,
     /// Steps repaired by an arm relay.
     pub repairs: usize,
     /// Re-plans of the task planner.
@@ -410,6 +431,49 @@ struct Sim<'a> {
     /// Steps that could not be repaired, with the world they failed in.
     hopeless: Vec<(PddlStep, Facts_)>,
     error: Option<PlanError>,
+    /// The grounded task, for the ordering and durations of the executed actions (set once
+    /// the geometric initial state is known).
+    timing: Option<Timing>,
+    /// The executed actions' steps, in dispatch order.
+    spans: Vec<Span>,
+}
+
+/// What orders the executed actions on the clock: taskplan's interference rule over the
+/// grounded task (the rule its temporal scheduler uses), and the durative actions' durations.
+struct Timing {
+    task: taskplan::Task,
+    options: ScheduleOptions,
+}
+
+impl Timing {
+    fn op(&self, step: &PddlStep) -> Option<taskplan::OpId> {
+        self.task
+            .find_operator(&format!("{} {}", step.action, step.args.join(" ")))
+    }
+
+    /// Whether an action that ran as `earlier` must end before `later` starts: they
+    /// interfere, or either is unknown to the grounded task (then they stay in order).
+    fn orders(&self, earlier: Option<taskplan::OpId>, later: Option<taskplan::OpId>) -> bool {
+        match (earlier, later) {
+            (Some(a), Some(b)) => taskplan::temporal::interferes(&self.task, a, b, &self.options),
+            _ => true,
+        }
+    }
+
+    /// The domain's duration of a durative action (`None` in a classical domain).
+    fn duration(&self, op: Option<taskplan::OpId>) -> Option<f64> {
+        let op = op?;
+        self.task.operators[op]
+            .temporal
+            .as_ref()
+            .map(|_| taskplan::temporal::duration(&self.task, op, &self.options))
+    }
+}
+
+/// One executed action: its operator and its steps.
+struct Span {
+    op: Option<taskplan::OpId>,
+    steps: std::ops::Range<usize>,
 }
 
 /// What an action asks of the arms, resolved to indices.
@@ -616,6 +680,20 @@ impl<'a> Sim<'a> {
                 }
                 (vec![a], Finish::Place(self.facts.stand(o, p)), o)
             }
+            ActionMotion::Carry => {
+                let (a, o, p) = match (
+                    need(r.arm, "arm"),
+                    need(r.object, "object"),
+                    need(r.place, "place"),
+                ) {
+                    (Ok(a), Ok(o), Ok(p)) => (a, o, p),
+                    (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => return Ok(Err(e)),
+                };
+                if self.held.contains_key(&o) {
+                    return Ok(Err(format!("{step}: the object is held")));
+                }
+                (vec![a], Finish::Place(self.facts.stand(o, p)), o)
+            }
             ActionMotion::Handover => {
                 let (g, t, o) = match (
                     need(r.giver, "giver"),
@@ -724,7 +802,7 @@ impl<'a> Sim<'a> {
                 };
                 (o, RelayEnd::Hand(a), Finish::Hold(self.next_place(o)))
             }
-            ActionMotion::Place => {
+            ActionMotion::Place | ActionMotion::Carry => {
                 let (Some(o), Some(p)) = (r.object, r.place) else {
                     return Ok(Err(
                         "the action names no object or place of the scenario".into()
@@ -834,9 +912,10 @@ impl<'a> Sim<'a> {
                 }
                 EventAction::AddObstacle(_) => continue,
             };
+            let task = self.clock_task();
             self.steps.push(Step {
                 arm: 0,
-                task: self.infos.len().saturating_sub(1),
+                task,
                 deps: Vec::new(),
                 what: StepKind::Change {
                     event: i,
@@ -844,14 +923,6 @@ impl<'a> Sim<'a> {
                     objects,
                 },
             });
-            if self.infos.is_empty() {
-                // A task entry for the steps before the first action.
-                self.infos.push(TaskInfo {
-                    object: String::new(),
-                    goal: Isometry3::identity(),
-                    start_time: 0.0,
-                });
-            }
             self.pending_events.push(text);
         }
         Ok(changed)
@@ -867,6 +938,71 @@ impl<'a> Sim<'a> {
         )?)
     }
 
+    /// The task index the clock's own steps (events, waits) belong to.
+    fn clock_task(&mut self) -> usize {
+        if self.infos.is_empty() {
+            // A task entry for the steps before the first action.
+            self.infos.push(TaskInfo {
+                object: String::new(),
+                goal: Isometry3::identity(),
+                start_time: 0.0,
+            });
+        }
+        self.infos.len() - 1
+    }
+
+    /// The steps of the earlier actions that `step` must follow (see [`Timing::orders`]).
+    fn action_deps(&self, step: &PddlStep) -> Vec<usize> {
+        let timing = self.timing.as_ref();
+        let op = timing.and_then(|t| t.op(step));
+        self.spans
+            .iter()
+            .filter(|s| timing.is_none_or(|t| t.orders(s.op, op)))
+            .flat_map(|s| s.steps.clone())
+            .collect()
+    }
+
+    /// Closes the action `step` whose steps begin at `first` and whose motions took
+    /// `moving` s one after another: its steps wait for the earlier actions it must follow
+    /// (`deps`), and a durative action keeps its arm (`arm`; none for a symbolic action)
+    /// busy until its domain duration has passed. Returns the action's time on the
+    /// sequential clock.
+    fn close_action(
+        &mut self,
+        step: &PddlStep,
+        first: usize,
+        deps: &[usize],
+        arm: Option<usize>,
+        moving: f64,
+    ) -> f64 {
+        let op = self.timing.as_ref().and_then(|t| t.op(step));
+        let pad = self
+            .timing
+            .as_ref()
+            .and_then(|t| t.duration(op))
+            .map_or(0.0, |d| (d - moving).max(0.0));
+        // A symbolic action always leaves a step (of zero length in a classical domain), so
+        // that what follows it also follows what it followed.
+        if pad > 1e-9 || arm.is_none() {
+            let task = self.clock_task();
+            self.steps.push(Step {
+                arm: arm.unwrap_or(NO_ARM),
+                task,
+                deps: (first..self.steps.len()).collect(),
+                what: StepKind::Wait { duration: pad },
+            });
+            self.clock += pad;
+        }
+        for k in first..self.steps.len() {
+            self.steps[k].deps.extend_from_slice(deps);
+        }
+        self.spans.push(Span {
+            op,
+            steps: first..self.steps.len(),
+        });
+        moving + pad
+    }
+
     fn report(
         &mut self,
         step: &PddlStep,
@@ -878,6 +1014,10 @@ impl<'a> Sim<'a> {
     ) {
         let names = arms.iter().map(|&r| self.cx.robot(r)).collect();
         let events = std::mem::take(&mut self.pending_events);
+        let span = match outcome {
+            Outcome::Done | Outcome::Repaired => self.spans.last().map(|s| s.steps.clone()),
+            Outcome::Replanned | Outcome::Failed => None,
+        };
         self.reports.push(StepReport {
             step: self.reports.len() + 1,
             action: step.to_string(),
@@ -885,6 +1025,9 @@ impl<'a> Sim<'a> {
             arms: names,
             planning_ms: ms,
             execution_s: exec,
+            start_s: None,
+            end_s: None,
+            span,
             events,
             why,
         });
@@ -911,8 +1054,11 @@ impl Executor for Exec<'_, '_> {
         }
         sim.dispatched += 1;
         let t = Instant::now();
+        let first = sim.steps.len();
+        let deps = sim.action_deps(step);
         match sim.execute_step(step) {
             Ok(Ok((arms, d))) => {
+                let d = sim.close_action(step, first, &deps, arms.first().copied(), d);
                 let mut w = world.clone();
                 if let Err(e) = sim.symbolic.apply(step, &mut w, true) {
                     sim.error = Some(PlanError::Internal(e));
@@ -995,8 +1141,12 @@ impl Repair for Fix<'_, '_> {
         sim.remaining = ctx.remaining.to_vec();
         let t = Instant::now();
         let clock = sim.clock;
+        let first = sim.steps.len();
+        let deps = sim.action_deps(ctx.step);
         match sim.relay(ctx.step) {
             Ok(Ok(arms)) => {
+                let moving = sim.clock - clock;
+                sim.close_action(ctx.step, first, &deps, arms.first().copied(), moving);
                 let mut w = ctx.world.clone();
                 if let Err(e) = sim.symbolic.apply(ctx.step, &mut w, false) {
                     sim.error = Some(PlanError::Internal(e));
@@ -1312,6 +1462,8 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
         failure: None,
         hopeless: Vec::new(),
         error: None,
+        timing: None,
+        spans: Vec::new(),
     };
     let sim = RefCell::new(sim);
     // Step-0 events happen before planning; then every place must be reachable by some arm.
@@ -1359,6 +1511,16 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
     };
     let mut p0 = problem.clone();
     p0.init = init.iter().cloned().collect();
+    {
+        // The task as planned from the geometric initial state (its operators order the
+        // executed actions; one planned after a change may be unknown to it: kept in order).
+        let task =
+            taskplan::ground::ground(&domain, &p0, &taskplan::ground::GroundOptions::default())?;
+        sim.borrow_mut().timing = Some(Timing {
+            options: ScheduleOptions::for_task(&task),
+            task,
+        });
+    }
     let mut dispatcher = Dispatcher::new(&domain, &p0);
     dispatcher.search = options.search.clone();
     dispatcher.heuristic = options.heuristic.clone();
@@ -1428,7 +1590,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
     }
     let mut planned = None;
     for sequential in [false, true] {
-        let (mut plan, _) = schedule_and_assemble(
+        let (mut plan, _, placed) = schedule_and_assemble(
             scenario,
             &world,
             &initial,
@@ -1444,12 +1606,23 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
             PlanError::Internal(format!("the executed schedule is not valid input: {e}"))
         })?;
         let ok = report.first.is_none();
-        planned = Some((plan, report.first.map(|v| v.to_string())));
+        planned = Some((plan, report.first.map(|v| v.to_string()), placed));
         if ok {
             break;
         }
     }
-    let (mut plan, violation) = planned.expect("scheduled");
+    let (mut plan, violation, placed) = planned.expect("scheduled");
+    for r in &mut sim.reports {
+        if let Some(span) = r.span.clone().filter(|s| !s.is_empty()) {
+            r.start_s = Some(
+                placed[span.clone()]
+                    .iter()
+                    .map(|p| p.start)
+                    .fold(f64::INFINITY, f64::min),
+            );
+            r.end_s = Some(placed[span].iter().map(|p| p.end).fold(0.0, f64::max));
+        }
+    }
     plan.planning_time_s = began.elapsed().as_secs_f64();
     let repairs = sim
         .reports
@@ -1464,6 +1637,10 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
         totals: Totals {
             planning_ms: began.elapsed().as_secs_f64() * 1e3,
             execution_s: plan.makespan,
+            planned_makespan_s: result.log.iter().find_map(|e| match e {
+                taskplan::dispatch::Event::Planned { makespan, .. } => *makespan,
+                _ => None,
+            }),
             repairs,
             replans: result.plans.saturating_sub(1),
             actions: sim.reports.len(),

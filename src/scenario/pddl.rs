@@ -22,7 +22,12 @@
 //! [pddl.actions]       # action = motions over its parameters' roles ("_": not used)
 //! pick = { motion = "pick", args = ["arm", "object", "place"] }
 //! handover = { motion = "handover", args = ["giver", "taker", "object", "_"] }
+//! move_to_boiler = { motion = "carry", args = ["arm", "_", "object", "_", "place"] }
+//! boil = { motion = "none", args = ["_", "_"] }
 //! ```
+//!
+//! Motions: `pick`, `place`, `handover`, `carry` (pick and place in one action, from wherever
+//! the object rests) and `none` (symbolic; a durative one still takes its duration).
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -108,12 +113,16 @@ pub enum ActionMotion {
     Place,
     /// `(giver, taker, object)`: the giver hands the object to the taker at a meet point.
     Handover,
-    /// Symbolic only: no arm moves.
+    /// `(arm, object, place)`: the arm picks the object from wherever it rests, puts it at the
+    /// place and backs off (a pick and a place in one action; the place may be where the
+    /// object already stands: lifted and set down again).
+    Carry,
+    /// Symbolic only: no arm moves; a durative action still takes its duration on the clock.
     None,
 }
 
 impl ActionMotion {
-    const ALL: [(&'static str, ActionMotion, &'static [Role]); 4] = [
+    const ALL: [(&'static str, ActionMotion, &'static [Role]); 5] = [
         (
             "pick",
             ActionMotion::Pick,
@@ -128,6 +137,11 @@ impl ActionMotion {
             "handover",
             ActionMotion::Handover,
             &[Role::Giver, Role::Taker, Role::Object],
+        ),
+        (
+            "carry",
+            ActionMotion::Carry,
+            &[Role::Arm, Role::Object, Role::Place],
         ),
         ("none", ActionMotion::None, &[]),
     ];

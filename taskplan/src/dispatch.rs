@@ -107,6 +107,9 @@ pub enum Event {
         steps: usize,
         /// Filter facts.
         filter: Vec<GroundAtom>,
+        /// The makespan of the plan's temporal schedule ([`crate::temporal::improve`]) when
+        /// the domain is temporal.
+        makespan: Option<f64>,
     },
     /// A step was dispatched; `success` as reported.
     Dispatched {
@@ -182,6 +185,18 @@ pub struct Dispatcher<'a> {
     pub max_repairs: usize,
 }
 
+/// A plan from [`Dispatcher::plan_from`].
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The steps, in dispatch order.
+    pub plan: Plan,
+    /// The filter: the static facts the plan's preconditions use.
+    pub filter: BTreeSet<GroundAtom>,
+    /// For a temporal domain, the makespan of the plan's schedule: the search's plan with its
+    /// resource objects reassigned by [`crate::temporal::improve`] where that shortens it.
+    pub makespan: Option<f64>,
+}
+
 impl<'a> Dispatcher<'a> {
     /// A dispatcher with FF's configuration (`ehc` + `hff`), at most 10 re-plans and 100 repairs.
     pub fn new(domain: &'a Domain, problem: &'a Problem) -> Self {
@@ -196,11 +211,10 @@ impl<'a> Dispatcher<'a> {
         }
     }
 
-    /// Plans from `world`: the plan and its filter, or the outcome that stops the loop.
-    pub fn plan_from(
-        &self,
-        world: &World,
-    ) -> Result<Result<(Plan, BTreeSet<GroundAtom>), DispatchOutcome>, Error> {
+    /// Plans from `world`: the plan and its filter, or the outcome that stops the loop. In a
+    /// temporal domain the plan is rescheduled ([`crate::temporal::improve`]) and dispatched
+    /// in its sequential order, which the schedule keeps for interfering steps.
+    pub fn plan_from(&self, world: &World) -> Result<Result<Planned, DispatchOutcome>, Error> {
         let mut p = self.problem.clone();
         p.init = world.iter().cloned().collect();
         let task = ground(self.domain, &p, &GroundOptions::default())?;
@@ -209,6 +223,13 @@ impl<'a> Dispatcher<'a> {
         let limits = self.time_limit.map(Limits::with_time).unwrap_or_default();
         match s.search(&task, h.as_mut(), &limits, &mut SearchStats::default()) {
             SearchOutcome::Solved(ops) => {
+                let (ops, makespan) = if task.temporal {
+                    let opts = crate::temporal::ScheduleOptions::for_task(&task);
+                    let (ops, sch) = crate::temporal::improve(&task, &ops, &opts, 10);
+                    (ops, Some(sch.makespan))
+                } else {
+                    (ops, None)
+                };
                 let filter = ops
                     .iter()
                     .flat_map(|&o| {
@@ -218,7 +239,11 @@ impl<'a> Dispatcher<'a> {
                             .map(|&i| task.static_facts[i as usize].clone())
                     })
                     .collect();
-                Ok(Ok((Plan::from_ops(&task, &ops), filter)))
+                Ok(Ok(Planned {
+                    plan: Plan::from_ops(&task, &ops),
+                    filter,
+                    makespan,
+                }))
             }
             SearchOutcome::Unsolvable(r) => Ok(Err(DispatchOutcome::Unsolvable(r))),
             SearchOutcome::OutOfTime | SearchOutcome::OutOfMemory => {
@@ -251,13 +276,18 @@ impl<'a> Dispatcher<'a> {
                 return res(DispatchOutcome::TooManyReplans, log, world, plans);
             }
             plans += 1;
-            let (plan, filter) = match self.plan_from(&world)? {
+            let Planned {
+                plan,
+                filter,
+                makespan,
+            } = match self.plan_from(&world)? {
                 Ok(x) => x,
                 Err(o) => return res(o, log, world, plans),
             };
             log.push(Event::Planned {
                 steps: plan.len(),
                 filter: filter.iter().cloned().collect(),
+                makespan,
             });
             let mut queue: VecDeque<Step> = plan.steps.into();
             while let Some(step) = queue.pop_front() {

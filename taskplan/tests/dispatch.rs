@@ -86,7 +86,12 @@ fn undisturbed_plan_reaches_the_goal_without_repair() {
     let r = disp.run(&mut exec, &mut relay).unwrap();
     assert_eq!(r.outcome, DispatchOutcome::GoalReached);
     assert_eq!((r.plans, relay.calls), (1, 0));
-    let Event::Planned { filter, steps } = &r.log[0] else {
+    let Event::Planned {
+        filter,
+        steps,
+        makespan: None,
+    } = &r.log[0]
+    else {
         panic!()
     };
     // the filter holds only reachability facts the plan uses
@@ -104,10 +109,11 @@ fn undisturbed_plan_reaches_the_goal_without_repair() {
 fn failed_action_is_repaired_by_retrying() {
     let (d, p, _) = load("grocery/domain.pddl", "grocery/problem-grocery-2.pddl");
     let disp = Dispatcher::new(&d, &p);
-    let (plan, _) = disp
+    let plan = disp
         .plan_from(&p.init.iter().cloned().collect())
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .plan;
     let mut exec = SimExecutor::new(&d, &p).unwrap();
     exec.failures.push((plan.steps[2].clone(), 1));
     let mut relay = Relay::default();
@@ -137,10 +143,11 @@ fn violated_filter_fact_is_repaired_by_a_relay_through_another_arm() {
     );
     let p = taskplan::pddl::parse_problem("two-arms.pddl", TWO_ARMS).unwrap();
     let disp = Dispatcher::new(&d, &p);
-    let (plan, _) = disp
+    let plan = disp
         .plan_from(&p.init.iter().cloned().collect())
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .plan;
     // an arm base moves: the arm of some pick/place step loses reach of the step's position
     // while the previous step runs; pick a step where another free arm reaches that position and
     // shares a position with the first arm, so the relay can help
@@ -198,10 +205,11 @@ fn unrepairable_change_leads_to_a_replan() {
     let (d, p, _) = load("grocery/domain.pddl", "grocery/problem-grocery-2.pddl");
     let disp = Dispatcher::new(&d, &p);
     // pick/place only: the relay hook cannot hand over, so it asks for a re-plan
-    let (plan, _) = disp
+    let plan = disp
         .plan_from(&p.init.iter().cloned().collect())
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .plan;
     let k = 1 + plan.steps[1..]
         .iter()
         .position(|s| s.args[2] == "pos-3" && (s.args[0] == "left_arm" || s.args[0] == "right_arm"))
@@ -227,10 +235,11 @@ fn unrepairable_change_leads_to_a_replan() {
 fn a_moved_item_invalidates_the_plan_and_replanning_recovers() {
     let (d, p, _) = load("grocery/domain.pddl", "grocery/problem-grocery-2.pddl");
     let disp = Dispatcher::new(&d, &p);
-    let (plan, _) = disp
+    let plan = disp
         .plan_from(&p.init.iter().cloned().collect())
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .plan;
     // just before milk is picked at pos-4, someone puts it on pos-free
     let k = plan
         .steps
@@ -298,10 +307,11 @@ fn endless_retries_are_cut_off() {
     let (d, p, _) = load("grocery/domain.pddl", "grocery/problem-grocery-2.pddl");
     let mut disp = Dispatcher::new(&d, &p);
     disp.max_repairs = 5;
-    let (plan, _) = disp
+    let plan = disp
         .plan_from(&p.init.iter().cloned().collect())
         .unwrap()
-        .unwrap();
+        .unwrap()
+        .plan;
     let mut exec = SimExecutor::new(&d, &p).unwrap();
     exec.failures.push((plan.steps[0].clone(), usize::MAX));
     let r = disp.run(&mut exec, &mut Retry).unwrap();
@@ -313,4 +323,27 @@ fn endless_retries_are_cut_off() {
             .count(),
         6
     );
+}
+
+#[test]
+fn a_temporal_plan_is_dispatched_with_its_improved_schedule() {
+    // the kitchen's single boiler bounds the makespan below by 31 (tests/kitchen.rs)
+    let (d, p, _) = load("kitchen/domain.pddl", "kitchen/problem-two-orders.pddl");
+    let disp = Dispatcher::new(&d, &p);
+    let planned = disp
+        .plan_from(&p.init.iter().cloned().collect())
+        .unwrap()
+        .unwrap();
+    let m = planned.makespan.expect("a temporal domain has a schedule");
+    assert!((31.0..31.1).contains(&m), "makespan {m}");
+    // the dispatch order is sequentially valid
+    assert!(
+        taskplan::validate::validate(&d, &p, &planned.plan)
+            .unwrap()
+            .is_valid()
+    );
+    let mut exec = SimExecutor::new(&d, &p).unwrap();
+    let r = disp.run(&mut exec, &mut AlwaysReplan).unwrap();
+    assert_eq!(r.outcome, DispatchOutcome::GoalReached);
+    assert!(matches!(r.log[0], Event::Planned { makespan: Some(x), .. } if x == m));
 }

@@ -144,6 +144,21 @@ fn interfere(a: &Iface, b: &Iface) -> bool {
         || a.resources.iter().any(|r| b.resources.contains(r))
 }
 
+/// Whether operators `a` and `b` of `task` interfere (see the module docs): a schedule must
+/// not let them overlap, and keeps their order.
+pub fn interferes(task: &Task, a: OpId, b: OpId, opts: &ScheduleOptions) -> bool {
+    interfere(&iface(task, a, opts), &iface(task, b, opts))
+}
+
+/// The duration the scheduler gives operator `op`: its fixed duration when durative, else
+/// [`ScheduleOptions::default_duration`].
+pub fn duration(task: &Task, op: OpId, opts: &ScheduleOptions) -> f64 {
+    task.operators[op]
+        .temporal
+        .as_ref()
+        .map_or(opts.default_duration, |t| t.duration)
+}
+
 /// Schedules the sequential plan `ops` of `task` (see the module docs).
 pub fn schedule(task: &Task, ops: &[OpId], opts: &ScheduleOptions) -> Schedule {
     let ifs: Vec<Iface> = ops.iter().map(|&o| iface(task, o, opts)).collect();
