@@ -242,6 +242,19 @@ pub struct ObjectMove {
     pub event: usize,
 }
 
+/// An obstacle that a scripted `add_obstacle` event adds to the cell (`relay run`): the
+/// scenario's `events[event].obstacle`, there from time `t` on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleAdd {
+    /// When.
+    pub t: f64,
+    /// The obstacle's id.
+    pub obstacle: String,
+    /// The scenario's event.
+    pub event: usize,
+}
+
 /// Planning time per stage (milliseconds).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -283,6 +296,9 @@ pub struct PlanFile {
     /// Objects moved by scripted events, sorted by time (`relay run`; empty for `relay plan`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub object_moves: Vec<ObjectMove>,
+    /// Obstacles added by scripted events, sorted by time (`relay run`; empty for `relay plan`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacle_adds: Vec<ObstacleAdd>,
     /// When the last motion or wait ends.
     pub makespan: f64,
     /// Wall-clock planning time (s).

@@ -208,6 +208,61 @@ fn an_item_moved_out_of_its_arms_reach_is_relayed_back_by_the_other_arm() {
 }
 
 #[test]
+fn an_obstacle_that_appears_on_the_meet_point_moves_the_handover_elsewhere() {
+    // Undisturbed, left hands the item to right at some meet point; an obstacle (a sphere of
+    // 3 cm) appears there after the pick. The handover must happen elsewhere, the obstacle
+    // stays clear of the item, and the validator replays the schedule with the obstacle there
+    // from the event's time on.
+    let (_, _, p0) = run(CELL, "run_obstacle_ref");
+    let mp = &p0["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| !t["meet_points"].as_array().unwrap().is_empty())
+        .expect("a handover")["meet_points"][0];
+    let at = pose(&mp["object_pose"]).translation.vector;
+    let cell = cell_with(
+        "run_obstacle.toml",
+        &format!(
+            "[[events]]\nstep = 2\nkind = \"add_obstacle\"\nobstacle = {{ id = \"ball\", shape = \"sphere\", radius = 0.03, xyz = [{}, {}, {}] }}",
+            at.x, at.y, at.z
+        ),
+    );
+    let (o, r, p) = run(cell.to_str().unwrap(), "run_obstacle");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["outcome"], "goal_reached", "{r:#}");
+    assert_eq!(r["final"]["valid"], true);
+    let steps = r["steps"].as_array().unwrap();
+    assert_eq!(
+        steps[1]["events"][0], "events[0]: add_obstacle ball",
+        "{r:#}"
+    );
+    assert_eq!(p["obstacle_adds"][0]["obstacle"], "ball");
+    assert_eq!(p["obstacle_adds"][0]["event"], 0);
+    // The new meet point keeps the item (radius 2 cm) off the ball (3 cm).
+    let mps: Vec<&Value> = p["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|t| t["meet_points"].as_array().unwrap())
+        .collect();
+    assert!(!mps.is_empty(), "{p:#}");
+    for m in mps {
+        let c = pose(&m["object_pose"]).translation.vector;
+        assert!(
+            (c - at).norm() >= 0.05 - 1e-6,
+            "meet point {c:?} vs the ball at {at:?}"
+        );
+    }
+    let s = Scenario::load(&cell).unwrap();
+    let end = released_at(&s, &p, "o");
+    assert!(
+        (end - Vector3::new(0.78, 0.3, 0.0)).norm() < 5e-3,
+        "{end:?}"
+    );
+}
+
+#[test]
 fn an_item_moved_beyond_every_reach_fails_with_the_reason() {
     let cell = cell_with(
         "run_gone.toml",

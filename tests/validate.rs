@@ -211,6 +211,7 @@ impl Builder {
             grasp_events: self.events,
             base_moves: Vec::new(),
             object_moves: Vec::new(),
+            obstacle_adds: Vec::new(),
             makespan,
             planning_time_s: 0.0,
             stages: Stages::default(),

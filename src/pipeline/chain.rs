@@ -47,7 +47,8 @@ pub(crate) struct Grasp {
 
 /// Everything the legs of one task need.
 pub(crate) struct Context<'a> {
-    pub world: &'a Arc<World>,
+    /// The world: replaced when a scripted event adds an obstacle (`relay run`).
+    pub world: Arc<World>,
     /// The scenario file (for errors).
     pub scenario_path: std::path::PathBuf,
     /// The arms at the current step (bases move with the dynamic SSG).
@@ -56,6 +57,10 @@ pub(crate) struct Context<'a> {
     pub config: &'a PlannerConfig,
     pub limits: &'a [TimingLimits],
     pub seed: u64,
+    /// Each robot's start configuration (empty when the scenario gives none): an IK seed
+    /// after the caller's, since far from it a local solver may miss a pose the arm reaches
+    /// from home.
+    pub starts: Vec<Vec<f64>>,
     /// Worlds in which a robot's hand may touch an object: (robot, object) → world.
     pub touch_worlds: HashMap<(usize, usize), Arc<World>>,
     /// Motion-planning time (s) and meet-point time (s) spent.
@@ -87,20 +92,25 @@ impl<'a> Context<'a> {
     /// A context for `scenario`'s arms `arms` (at the current step), no time spent yet.
     pub(crate) fn new(
         scenario: &'a Scenario,
-        world: &'a Arc<World>,
+        world: &Arc<World>,
         arms: Vec<ArmInfo>,
         config: &'a PlannerConfig,
         limits: &'a [TimingLimits],
         seed: u64,
     ) -> Context<'a> {
         Context {
-            world,
+            world: world.clone(),
             scenario_path: scenario.path.clone(),
             arms,
             settings: &scenario.plan,
             config,
             limits,
             seed,
+            starts: scenario
+                .robots
+                .iter()
+                .map(|r| r.start.clone().unwrap_or_default())
+                .collect(),
             touch_worlds: HashMap::new(),
             motion_s: 0.0,
             meetpoint_s: 0.0,
@@ -119,7 +129,7 @@ fn id(world: &World, r: usize) -> String {
 
 impl Context<'_> {
     pub(crate) fn robot(&self, r: usize) -> String {
-        id(self.world, r)
+        id(&self.world, r)
     }
 
     fn tip(&self, r: usize) -> Result<String, PlanError> {
@@ -139,7 +149,7 @@ impl Context<'_> {
             .nth(o)
             .unwrap_or_default()
             .to_owned();
-        let mut w = (**self.world).clone();
+        let mut w = (*self.world).clone();
         for link in self.world.touch_links(&robot, &tip)? {
             w.allow_collision(&Body::Object(object.clone()), &Body::link(&robot, link))?;
         }
@@ -175,11 +185,19 @@ impl Context<'_> {
         self.calls += 1;
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ (self.calls << 20));
         let mut tries: Vec<Vec<f64>> = seeds.to_vec();
+        let given = tries.len();
+        if let Some(home) = self
+            .starts
+            .get(r)
+            .filter(|h| !h.is_empty() && !seeds.contains(h))
+        {
+            tries.push(home.clone());
+        }
         for _ in 0..12 {
             tries.push(bounds.sample(&mut rng));
         }
         for (i, s) in tries.iter().enumerate() {
-            let attempts = if i < seeds.len() { 20 } else { 5 };
+            let attempts = if i < given { 20 } else { 5 };
             let Ok(mut q) =
                 chain.inverse_restarts(&local, s, attempts, self.seed.wrapping_add(i as u64))
             else {
@@ -258,7 +276,7 @@ impl<'c, 'a> Builder<'c, 'a> {
         state: &State,
         offset: usize,
     ) -> Self {
-        let object_id = id_of_object(cx.world, object);
+        let object_id = id_of_object(&cx.world, object);
         Builder {
             cx,
             task,
@@ -282,7 +300,7 @@ impl<'c, 'a> Builder<'c, 'a> {
     fn q(&self, r: usize) -> Result<Vec<f64>, PlanError> {
         Ok(self
             .state
-            .configuration(self.cx.world, &self.cx.robot(r))?
+            .configuration(&self.cx.world, &self.cx.robot(r))?
             .to_vec())
     }
 
@@ -311,10 +329,28 @@ impl<'c, 'a> Builder<'c, 'a> {
         let found = self.cx.ik(r, tool_pose, &[seed.to_vec()], &|q| {
             scene.is_valid(&robot, q).unwrap_or(false)
         })?;
-        Ok(found.ok_or_else(|| LegFailure {
+        if let Some(q) = found {
+            return Ok(Ok(q));
+        }
+        // Say what is in the way when the pose is reachable at all.
+        let any = self.cx.ik(r, tool_pose, &[seed.to_vec()], &|_| true)?;
+        let what = match any.map(|q| scene.colliding_pairs(&robot, &q)).transpose()? {
+            Some(pairs) if !pairs.is_empty() => format!(
+                " (a solution found without collision checks has {})",
+                pairs
+                    .iter()
+                    .take(3)
+                    .map(|(a, b)| format!("{a} touching {b}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Some(_) => String::new(),
+            None => " (no IK solution at all)".to_owned(),
+        };
+        Ok(Err(LegFailure {
             arm: robot,
             leg: leg.into(),
-            why: format!("no collision-free IK solution {where_}"),
+            why: format!("no collision-free IK solution {where_}{what}"),
         }))
     }
 
@@ -431,7 +467,7 @@ impl<'c, 'a> Builder<'c, 'a> {
             },
         );
         let _ = holding;
-        self.state.set_configuration(self.cx.world, &robot, goal)?;
+        self.state.set_configuration(&self.cx.world, &robot, goal)?;
         Ok(Ok(i))
     }
 
@@ -448,15 +484,20 @@ impl<'c, 'a> Builder<'c, 'a> {
         let object_in_link = self.cx.arms[r].tool * grasp.pose.inverse();
         match action {
             GraspAction::Attach => {
-                self.state
-                    .attach(self.cx.world, &self.object_id, &robot, &tip, object_in_link)?;
+                self.state.attach(
+                    &self.cx.world,
+                    &self.object_id,
+                    &robot,
+                    &tip,
+                    object_in_link,
+                )?;
             }
             // At a handover the taker has already taken hold: the giver's release leaves
             // the object with the taker.
             GraspAction::Detach => {
-                let holder = self.state.holder(self.cx.world, &self.object_id)?;
+                let holder = self.state.holder(&self.cx.world, &self.object_id)?;
                 if holder.is_some_and(|(h, _)| h == robot) {
-                    self.state.detach(self.cx.world, &self.object_id)?;
+                    self.state.detach(&self.cx.world, &self.object_id)?;
                 }
             }
         }
@@ -590,7 +631,8 @@ pub(crate) fn plan_task(
     }
     let options = grasp_options(&grasps, cx.settings.handover_gap)?;
     // The first arm's grasps: the one it holds with, or every grasp of the object — for a
-    // single arm that keeps the object, first those it can later hold it at `then` with.
+    // single arm that keeps the object, those it can later put it down at `then` with (all,
+    // when none can).
     let firsts: Vec<Grasp> = match (held, finish) {
         (Some(g), _) => vec![g.clone()],
         (None, Finish::Hold(Some(then))) if chain.len() == 1 => {
@@ -603,8 +645,8 @@ pub(crate) fn plan_task(
                     rest.push(g.clone());
                 }
             }
-            good.extend(rest);
-            good
+            // A grasp it could not put the object down with later only when none can.
+            if good.is_empty() { rest } else { good }
         }
         (None, _) => options.iter().take(grasps.len()).cloned().collect(),
     };
@@ -660,7 +702,7 @@ fn legs(
                 .dot(&axis(&held))
                 .total_cmp(&axis(b).dot(&axis(&held)))
         });
-        // A last taker that keeps the object: first the grasps it can hold it with later.
+        // A last taker that keeps the object: the grasps it can put it down with later.
         if let (true, Finish::Hold(Some(then))) = (last_taker, finish) {
             let mut good = Vec::new();
             let mut rest = Vec::new();
@@ -671,8 +713,9 @@ fn legs(
                     rest.push(g);
                 }
             }
-            good.extend(rest);
-            candidates = good;
+            // A grasp it could not put the object down with later only when none can: a
+            // relay that ends with it only moves the failure to the next action.
+            candidates = if good.is_empty() { rest } else { good };
         }
         for g_taker in candidates {
             // The last taker must be able to hold it at the goal and above it (backed off).
@@ -763,7 +806,7 @@ fn legs(
 /// the object, for an arm that keeps it.
 fn pick(b: &mut Builder<'_, '_>, first: usize, grasp: &Grasp, lift: bool) -> LegResult<()> {
     let approach = b.cx.settings.approach;
-    let object_pose = b.state.object_pose(b.cx.world, &b.object_id)?;
+    let object_pose = b.state.object_pose(&b.cx.world, &b.object_id)?;
     let grasps = [grasp.clone()];
     let grasp_tool = object_pose * grasps[0].pose;
     let here = b.q(first)?;

@@ -40,8 +40,8 @@ use ssg::Cost;
 
 use crate::graph::{Reaches, ScenarioGraph};
 use crate::planfile::{
-    BaseMove, GraspEvent, MeetPointEntry, MotionEntry, ObjectMove, PlanFile, PoseJson, RobotBase,
-    RobotEntry, Sample, Stages, TaskEntry,
+    BaseMove, GraspEvent, MeetPointEntry, MotionEntry, ObjectMove, ObstacleAdd, PlanFile, PoseJson,
+    RobotBase, RobotEntry, Sample, Stages, TaskEntry,
 };
 use crate::scenario::{RouteRule, Scenario, ScenarioError};
 use crate::validate::{ValidateOptions, validate};
@@ -570,6 +570,7 @@ pub(crate) fn schedule_and_assemble(
     let mut events = Vec::new();
     let mut moves = Vec::new();
     let mut object_moves = Vec::new();
+    let mut obstacle_adds = Vec::new();
     for (i, step) in steps.iter().enumerate() {
         let p = timeline.placed()[i];
         match &step.what {
@@ -602,7 +603,15 @@ pub(crate) fn schedule_and_assemble(
                 event,
                 bases,
                 objects,
+                world: added,
             } => {
+                if let Some((_, id)) = added {
+                    obstacle_adds.push(ObstacleAdd {
+                        t: p.end,
+                        obstacle: id.clone(),
+                        event: *event,
+                    });
+                }
                 if !bases.is_empty() {
                     moves.push(BaseMove {
                         t: p.end,
@@ -719,6 +728,7 @@ pub(crate) fn schedule_and_assemble(
         grasp_events: events.into_iter().map(|(_, _, e)| e).collect(),
         base_moves: moves,
         object_moves,
+        obstacle_adds,
         makespan,
         planning_time_s: 0.0,
         stages,

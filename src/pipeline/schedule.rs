@@ -50,6 +50,8 @@ pub(crate) enum StepKind {
         event: usize,
         bases: Vec<(usize, Isometry3<f64>)>,
         objects: Vec<(usize, Isometry3<f64>)>,
+        /// The world from then on, when the event adds an obstacle (its id).
+        world: Option<(Arc<World>, String)>,
     },
     /// The arm ([`NO_ARM`]: nothing) is busy without moving for `duration` s: what is left
     /// of a durative action's duration after its motions, or the whole of a symbolic one's.
@@ -202,7 +204,12 @@ impl<'a> Timeline<'a> {
         for k in 0..=n {
             let t = (t0 + k as f64 * self.dt).min(until);
             let (state, touches) = self.state_at(t, Some((i, t0)))?;
-            scene.set_state(state)?;
+            let world = self.world_at(t, Some((i, t0)));
+            if Arc::ptr_eq(scene.world(), world) {
+                scene.set_state(state)?;
+            } else {
+                scene = Scene::new(world.clone(), state)?;
+            }
             self.checks += 1;
             if !self.valid(&scene, &touches)? {
                 return Ok(false);
@@ -238,6 +245,21 @@ impl<'a> Timeline<'a> {
             }
         }
         Ok(true)
+    }
+
+    /// The world at time `t`: the last obstacle event's that has happened by then.
+    fn world_at(&self, t: f64, extra: Option<(usize, f64)>) -> &Arc<World> {
+        let count = self.placed.len() + usize::from(extra.is_some());
+        (0..count)
+            .rev()
+            .find_map(|j| match &self.steps[j].what {
+                StepKind::Change {
+                    world: Some((w, _)),
+                    ..
+                } if self.interval(j, extra).end <= t => Some(w),
+                _ => None,
+            })
+            .unwrap_or(self.world)
     }
 
     fn object_id(&self, o: usize) -> String {

@@ -131,6 +131,11 @@ impl<'s> Facts<'s> {
         self.reach.retain(|(_, r, _), _| !moved.contains(r));
     }
 
+    /// The static world changed (an obstacle appeared): every reach fact is stale.
+    pub fn world_changed(&mut self) {
+        self.reach.clear();
+    }
+
     /// Where object `o` stands at place `p`.
     pub fn stand(&self, o: usize, p: usize) -> Isometry3<f64> {
         stand_pose(
@@ -207,10 +212,10 @@ impl<'s> Facts<'s> {
         o: usize,
     ) -> Result<Option<usize>, PlanError> {
         let id = &self.scenario.objects[o].solid.id;
-        if state.holder(cx.world, id)?.is_some() {
+        if state.holder(&cx.world, id)?.is_some() {
             return Ok(None);
         }
-        let at = state.object_pose(cx.world, id)?.translation.vector;
+        let at = state.object_pose(&cx.world, id)?.translation.vector;
         Ok((0..self.spec.places.len())
             .find(|&p| (self.stand(o, p).translation.vector - at).norm() <= self.spec.tolerance))
     }

@@ -391,15 +391,6 @@ fn check_spec(
             }
         }
     }
-    for (i, e) in s.events.iter().enumerate() {
-        if let EventAction::AddObstacle(_) = e.action {
-            return Err(scen_err(
-                s,
-                format!("events[{i}].kind"),
-                "relay run does not simulate add_obstacle events yet (move_object and move_base are)",
-            ));
-        }
-    }
     Ok(all.into_iter().map(|(n, _)| n).collect())
 }
 
@@ -591,7 +582,7 @@ impl<'a> Sim<'a> {
         self.state = legs.end;
         self.steps.extend(legs.steps);
         let id = self.scenario.objects[object].solid.id.clone();
-        let end_pose = self.state.object_pose(self.cx.world, &id)?;
+        let end_pose = self.state.object_pose(&self.cx.world, &id)?;
         self.infos.push(TaskInfo {
             object: id,
             goal: end_pose,
@@ -617,7 +608,7 @@ impl<'a> Sim<'a> {
                 continue;
             };
             let id = self.cx.robot(r);
-            let here = self.state.configuration(self.cx.world, &id)?.to_vec();
+            let here = self.state.configuration(&self.cx.world, &id)?.to_vec();
             if here.iter().zip(&home).all(|(a, b)| (a - b).abs() < 1e-6) {
                 continue;
             }
@@ -722,7 +713,7 @@ impl<'a> Sim<'a> {
     /// Chains of free arms from the object (where it rests, or its holder) to `end` (an
     /// arm, or the arms reaching a point), fewest arms first.
     fn relay_chains(&self, object: usize, end: &RelayEnd) -> Result<Vec<Vec<usize>>, PlanError> {
-        let world = self.cx.world;
+        let world = &self.cx.world;
         let id = &self.scenario.objects[object].solid.id;
         let n = self.graph.arms.len();
         let busy: BTreeSet<usize> = self
@@ -828,7 +819,7 @@ impl<'a> Sim<'a> {
             // The first arm must really hold it where it rests; the last really put it down.
             let oid = self.scenario.objects[object].solid.id.clone();
             if !self.held.contains_key(&object) {
-                let pose = self.state.object_pose(self.cx.world, &oid)?;
+                let pose = self.state.object_pose(&self.cx.world, &oid)?;
                 if !chain::can_hold_at(&mut self.cx, &self.state, c[0], object, &pose, None)? {
                     why.push(format!(
                         "{} cannot hold it where it is",
@@ -873,6 +864,7 @@ impl<'a> Sim<'a> {
             self.fired[i] = true;
             changed = true;
             let world = self.cx.world.clone();
+            let mut added = None;
             let (bases, objects, text) = match &e.action {
                 EventAction::MoveObject { object, pose } => {
                     let o = self
@@ -910,7 +902,31 @@ impl<'a> Sim<'a> {
                         format!("events[{i}]: move_base {}", robots.join(",")),
                     )
                 }
-                EventAction::AddObstacle(_) => continue,
+                EventAction::AddObstacle(solid) => {
+                    let mut w = (*self.cx.world).clone();
+                    w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)
+                        .map_err(|e| {
+                            scen_err(
+                                self.scenario,
+                                format!("events[{i}].obstacle"),
+                                e.to_string(),
+                            )
+                        })?;
+                    let w = Arc::new(w);
+                    self.cx.world = w.clone();
+                    // Worlds derived from the old one (hands allowed to touch objects) and
+                    // every reach fact are stale now.
+                    self.cx.touch_worlds.clear();
+                    self.facts.world_changed();
+                    self.graph = self.graph_now()?;
+                    self.cx.arms = self.graph.arms.clone();
+                    added = Some((w, solid.id.clone()));
+                    (
+                        Vec::new(),
+                        Vec::new(),
+                        format!("events[{i}]: add_obstacle {}", solid.id),
+                    )
+                }
             };
             let task = self.clock_task();
             self.steps.push(Step {
@@ -921,6 +937,7 @@ impl<'a> Sim<'a> {
                     event: i,
                     bases,
                     objects,
+                    world: added,
                 },
             });
             self.pending_events.push(text);
@@ -932,7 +949,7 @@ impl<'a> Sim<'a> {
     fn graph_now(&self) -> Result<ScenarioGraph, PlanError> {
         Ok(ScenarioGraph::build_in(
             self.scenario,
-            self.cx.world,
+            &self.cx.world,
             &self.reaches,
             &self.state,
         )?)
@@ -1202,6 +1219,18 @@ pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<Vec<usize>>>, RunError
         .ok_or_else(|| scen_err(scenario, "pddl", "the scenario has no [pddl] table"))?;
     let world = Arc::new(scenario.build_world()?);
     let initial = scenario.initial_state(&world)?;
+    {
+        // Every obstacle an event adds must fit in the world (exit 2 before anything runs).
+        let mut w = (*world).clone();
+        for (i, e) in scenario.events.iter().enumerate() {
+            if let EventAction::AddObstacle(solid) = &e.action {
+                w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)
+                    .map_err(|err| {
+                        scen_err(scenario, format!("events[{i}].obstacle"), err.to_string())
+                    })?;
+            }
+        }
+    }
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
     let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
@@ -1426,6 +1455,18 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
     let names = check_spec(scenario, spec, &domain, &problem)?;
     let world = Arc::new(scenario.build_world()?);
     let initial = scenario.initial_state(&world)?;
+    {
+        // Every obstacle an event adds must fit in the world (exit 2 before anything runs).
+        let mut w = (*world).clone();
+        for (i, e) in scenario.events.iter().enumerate() {
+            if let EventAction::AddObstacle(solid) = &e.action {
+                w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)
+                    .map_err(|err| {
+                        scen_err(scenario, format!("events[{i}].obstacle"), err.to_string())
+                    })?;
+            }
+        }
+    }
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
     let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
