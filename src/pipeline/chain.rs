@@ -63,6 +63,10 @@ pub(crate) struct Context<'a> {
     pub starts: Vec<Vec<f64>>,
     /// Worlds in which a robot's hand may touch an object: (robot, object) → world.
     pub touch_worlds: HashMap<(usize, usize), Arc<World>>,
+    /// Motion-planning queries that may still fail before every further one fails at once
+    /// (`None`: no limit). `relay run` bounds the work spent on one action this way: each
+    /// failing query can take the planner's whole time limit.
+    pub failure_budget: Option<usize>,
     /// Motion-planning time (s) and meet-point time (s) spent.
     pub motion_s: f64,
     pub meetpoint_s: f64,
@@ -112,6 +116,7 @@ impl<'a> Context<'a> {
                 .map(|r| r.start.clone().unwrap_or_default())
                 .collect(),
             touch_worlds: HashMap::new(),
+            failure_budget: None,
             motion_s: 0.0,
             meetpoint_s: 0.0,
             calls: 0,
@@ -365,6 +370,13 @@ impl<'c, 'a> Builder<'c, 'a> {
         leg: &str,
     ) -> LegResult<usize> {
         let robot = self.cx.robot(r);
+        if self.cx.failure_budget == Some(0) {
+            return Ok(Err(LegFailure {
+                arm: robot,
+                leg: leg.into(),
+                why: "not planned: this action's failed motion queries reached their limit".into(),
+            }));
+        }
         let scene = self.scene()?;
         let options = PrioritisedOptions {
             retreats,
@@ -383,6 +395,9 @@ impl<'c, 'a> Builder<'c, 'a> {
         )?;
         self.cx.motion_s += began.elapsed().as_secs_f64();
         if let Some(f) = &out.failure {
+            if let Some(b) = &mut self.cx.failure_budget {
+                *b = b.saturating_sub(1);
+            }
             let start = scene.configuration(&robot)?.to_vec();
             let mut why = format!("{f:?}");
             if !scene.is_valid(&robot, &start)? {
@@ -576,6 +591,28 @@ pub(crate) fn can_hold_at(
             .is_some()
         {
             return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// Whether a meet point exists at which arm `giver`, holding `object` with one of its grasps,
+/// hands it to arm `taker` holding it with another (`state`: where everything is; the meet
+/// point search's collision check sees it all).
+pub(crate) fn can_hand_over(
+    cx: &mut Context<'_>,
+    state: &State,
+    giver: usize,
+    taker: usize,
+    object: usize,
+) -> Result<bool, PlanError> {
+    let grasps = grasps_of(cx, object)?;
+    let mut b = Builder::new(cx, 0, object, state, 0);
+    for g in &grasps {
+        for t in grasps.iter().filter(|t| t.id != g.id) {
+            if !meet_points_of(&mut b, giver, taker, g, t, 1)?.is_empty() {
+                return Ok(true);
+            }
         }
     }
     Ok(false)

@@ -16,7 +16,7 @@ use nalgebra::{Isometry3, Translation3};
 use taskplan::pddl::GroundAtom;
 
 use crate::pipeline::PlanError;
-use crate::pipeline::chain::{Context, can_hold_at};
+use crate::pipeline::chain::{Context, can_hand_over, can_hold_at, can_place, grasps_of};
 use crate::scenario::{GeoTest, PddlSpec, Role, Scenario};
 
 /// How far below its frame's origin an object's lowest point lies (its frame z up).
@@ -80,12 +80,16 @@ impl Names {
     fn of(&self, role: Role) -> &[(String, usize)] {
         match role {
             Role::Arm | Role::Giver | Role::Taker => &self.arms,
-            Role::Object => &self.objects,
+            Role::Object | Role::Blocker => &self.objects,
             Role::Place => &self.places,
             Role::Ignored => &[],
         }
     }
 }
+
+/// How far a hand reaches round its tool point (m): the `obstructs` test ignores blockers
+/// farther than this (plus their size) from every grasp's tool point of the object.
+const HAND_REACH: f64 = 0.25;
 
 /// The geometric facts and the reachability cache.
 pub struct Facts<'s> {
@@ -94,6 +98,8 @@ pub struct Facts<'s> {
     names: Names,
     /// (place, robot, the object tried or None for any) → reachable, for the current bases.
     reach: HashMap<(usize, usize, Option<usize>), bool>,
+    /// (giver, taker) → the `handover` test.
+    hand: HashMap<(usize, usize), bool>,
     /// Object indices with distinct shapes and grasps (the probes of `reachable`).
     probes: Vec<usize>,
     /// Reachability tests run (for the report).
@@ -121,6 +127,7 @@ impl<'s> Facts<'s> {
             spec,
             names,
             reach: HashMap::new(),
+            hand: HashMap::new(),
             probes,
             reach_tests: 0,
         }
@@ -129,11 +136,14 @@ impl<'s> Facts<'s> {
     /// Forgets the reachability of robots `moved` (their bases moved).
     pub fn bases_moved(&mut self, moved: &[usize]) {
         self.reach.retain(|(_, r, _), _| !moved.contains(r));
+        self.hand
+            .retain(|(g, t), _| !moved.contains(g) && !moved.contains(t));
     }
 
     /// The static world changed (an obstacle appeared): every reach fact is stale.
     pub fn world_changed(&mut self) {
         self.reach.clear();
+        self.hand.clear();
     }
 
     /// Where object `o` stands at place `p`.
@@ -158,23 +168,10 @@ impl<'s> Facts<'s> {
         if let Some(&b) = self.reach.get(&(p, r, object)) {
             return Ok(b);
         }
-        let world = cx.world.clone();
         // The probe state: the arm where its base is now, at its start; every other arm and
         // every object out of the way (far below the floor, apart) — idle arms in the way
         // retreat when motions are planned, so reach is the arm's and the static world's.
-        let mut probe = self.scenario.initial_state(&world)?;
-        for (k, id) in world.robot_ids().enumerate() {
-            let pose = if k == r {
-                state.base_pose(&world, id)?
-            } else {
-                out_of_the_way(k, true)
-            };
-            probe.set_base_pose(&world, id, pose)?;
-        }
-        for (k, o) in self.scenario.objects.iter().enumerate() {
-            let away = out_of_the_way(k, false);
-            probe.set_object_pose(&world, &o.solid.id, away)?;
-        }
+        let probe = self.probe_state(cx, state, &[r])?;
         let mut ok = false;
         let reach = cx.arms[r].reach;
         let probes = match object {
@@ -195,13 +192,118 @@ impl<'s> Facts<'s> {
                 continue;
             }
             self.reach_tests += 1;
-            if can_hold_at(cx, &probe, r, o, &pose, None)? {
-                ok = true;
+            // Held there and above it (backed off along the grasp's approach axis): what a
+            // pick's pre-grasp and a place's pre-place need too.
+            for g in grasps_of(cx, o)? {
+                if can_place(cx, &probe, r, o, &pose, &g)? {
+                    ok = true;
+                    break;
+                }
+            }
+            if ok {
                 break;
             }
         }
         self.reach.insert((p, r, object), ok);
         Ok(ok)
+    }
+
+    /// The probe state of the `reachable` test for the arms `keep` (where their bases are
+    /// now, at their starts): every other arm and every object out of the way.
+    fn probe_state(
+        &self,
+        cx: &Context<'_>,
+        state: &State,
+        keep: &[usize],
+    ) -> Result<State, PlanError> {
+        let world = cx.world.clone();
+        let mut probe = self.scenario.initial_state(&world)?;
+        for (k, id) in world.robot_ids().enumerate() {
+            let pose = if keep.contains(&k) {
+                state.base_pose(&world, id)?
+            } else {
+                out_of_the_way(k, true)
+            };
+            probe.set_base_pose(&world, id, pose)?;
+        }
+        for (k, o) in self.scenario.objects.iter().enumerate() {
+            probe.set_object_pose(&world, &o.solid.id, out_of_the_way(k, false))?;
+        }
+        Ok(probe)
+    }
+
+    /// The `handover` test (cached until either base moves or the world changes).
+    fn handover(
+        &mut self,
+        cx: &mut Context<'_>,
+        state: &State,
+        giver: usize,
+        taker: usize,
+    ) -> Result<bool, PlanError> {
+        if giver == taker {
+            return Ok(false);
+        }
+        if let Some(&b) = self.hand.get(&(giver, taker)) {
+            return Ok(b);
+        }
+        let probe = self.probe_state(cx, state, &[giver, taker])?;
+        let mut ok = false;
+        for o in self.probes.clone() {
+            self.reach_tests += 1;
+            if can_hand_over(cx, &probe, giver, taker, o)? {
+                ok = true;
+                break;
+            }
+        }
+        self.hand.insert((giver, taker), ok);
+        Ok(ok)
+    }
+
+    /// The `obstructs` test: some arm holds `y` where it rests without `x` but not with it.
+    /// Only a blocker within reach of one of `y`'s grasps (its bounding sphere, plus
+    /// [`HAND_REACH`], from the tool point) is tried.
+    fn obstructs(
+        &mut self,
+        cx: &mut Context<'_>,
+        state: &State,
+        x: usize,
+        y: usize,
+    ) -> Result<bool, PlanError> {
+        let world = cx.world.clone();
+        let (xid, yid) = (
+            &self.scenario.objects[x].solid.id,
+            &self.scenario.objects[y].solid.id,
+        );
+        let px = state.object_pose(&world, xid)?;
+        let py = state.object_pose(&world, yid)?;
+        let (shape, inner) = self.scenario.objects[x]
+            .solid
+            .geometry
+            .to_parry()
+            .map_err(PlanError::from)?;
+        let sphere = shape.compute_local_bounding_sphere();
+        let centre = px * inner * sphere.center;
+        let near = self.scenario.objects[y].grasps.iter().any(|(_, g)| {
+            ((py * g).translation.vector - centre.coords).norm() <= sphere.radius + HAND_REACH
+        });
+        if !near {
+            return Ok(false);
+        }
+        let mut without = state.clone();
+        without.set_object_pose(&world, xid, out_of_the_way(x, false))?;
+        for r in 0..self.scenario.robots.len() {
+            let reach = cx.arms[r].reach;
+            if (py.translation.vector - reach.centre.coords).norm() > reach.radius * 1.1 + 0.02 {
+                continue;
+            }
+            self.reach_tests += 1;
+            if can_hold_at(cx, &without, r, y, &py, None)?
+                && !can_hold_at(cx, state, r, y, &py, None)?
+            {
+                return Ok(true);
+            }
+        }
+        Ok(false)
     }
 
     /// Place index where object `o` rests now, if any.
@@ -272,6 +374,16 @@ impl<'s> Facts<'s> {
                     GeoTest::Occupied => rests.contains(&Some(pick(Role::Place))),
                     GeoTest::Holds => holder[pick(Role::Object)] == Some(pick(Role::Arm)),
                     GeoTest::Free => !holder.contains(&Some(pick(Role::Arm))),
+                    GeoTest::Handover => {
+                        self.handover(cx, state, pick(Role::Giver), pick(Role::Taker))?
+                    }
+                    GeoTest::Obstructs => {
+                        let (x, y) = (pick(Role::Blocker), pick(Role::Object));
+                        x != y
+                            && holder[x].is_none()
+                            && holder[y].is_none()
+                            && self.obstructs(cx, state, x, y)?
+                    }
                 };
                 if holds {
                     out.insert(GroundAtom {
@@ -286,5 +398,101 @@ impl<'s> Facts<'s> {
             }
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::graph::{Reaches, ScenarioGraph};
+    use crate::pipeline::chain::timing_limits;
+
+    /// tests/data/run_planar.toml with absolute paths, its item `o` keeping only its south
+    /// grasp (tool point 3 cm south of its axis), and `extra` appended.
+    fn cell(name: &str, extra: &str) -> Scenario {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let data = root.join("tests/data");
+        let text = std::fs::read_to_string(data.join("run_planar.toml"))
+            .unwrap()
+            .replace("\"../../", &format!("\"{}/", root.display()))
+            .replace(
+                "\"run_planar.pddl\"",
+                &format!("\"{}/run_planar.pddl\"", data.display()),
+            );
+        let north = text
+            .lines()
+            .find(|l| l.contains("id = \"north\""))
+            .unwrap()
+            .to_owned();
+        let text = text.replace(&format!("{north}\n"), "");
+        let dir = std::env::temp_dir().join(format!("relay-facts-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, format!("{text}\n{extra}\n")).unwrap();
+        Scenario::load(&path).unwrap()
+    }
+
+    /// Runs `f` with the facts, a context and the initial state of `s`.
+    fn with_facts(s: &Scenario, f: impl FnOnce(&mut Facts<'_>, &mut Context<'_>, &mut State)) {
+        let world = Arc::new(s.build_world().unwrap());
+        let mut state = s.initial_state(&world).unwrap();
+        let limits = timing_limits(s, &world).unwrap();
+        let reaches = Reaches::estimate(s, &world).unwrap();
+        let graph = ScenarioGraph::build_in(s, &world, &reaches, &state).unwrap();
+        let mut cx = Context::new(s, &world, graph.arms.clone(), &s.planner, &limits, 0);
+        let spec = s.pddl.as_ref().unwrap();
+        let names: Vec<String> = ["left", "right", "o", "b"].map(String::from).to_vec();
+        let mut facts = Facts::new(s, spec, Names::new(spec, s, &names));
+        f(&mut facts, &mut cx, &mut state);
+    }
+
+    #[test]
+    fn arms_hand_over_where_their_reach_spheres_meet_and_not_once_apart() {
+        let s = cell("facts_hand.toml", "");
+        with_facts(&s, |facts, cx, state| {
+            // The plain run of this cell hands the item from left to right (tests/run.rs).
+            assert!(facts.handover(cx, state, 0, 1).unwrap());
+            assert!(facts.handover(cx, state, 1, 0).unwrap());
+            assert!(!facts.handover(cx, state, 0, 0).unwrap());
+            // right 3 m away: its 0.3 m arm's sphere cannot meet left's (exact: the bases
+            // are farther apart than the two reaches together).
+            let world = cx.world.clone();
+            state
+                .set_base_pose(&world, "right", Isometry3::translation(3.0, 3.0, 0.0))
+                .unwrap();
+            assert!(
+                facts.handover(cx, state, 0, 1).unwrap(),
+                "cached until the base is said to have moved"
+            );
+            // As relay run does after a move_base event: the SSG's arms where the bases are.
+            let reaches = Reaches::estimate(&s, &world).unwrap();
+            cx.arms = ScenarioGraph::build_in(&s, &world, &reaches, state)
+                .unwrap()
+                .arms;
+            facts.bases_moved(&[1]);
+            assert!(!facts.handover(cx, state, 0, 1).unwrap());
+        });
+    }
+
+    #[test]
+    fn a_blocker_on_the_only_grasps_tool_point_obstructs_it_and_one_far_away_does_not() {
+        // A 8 mm ball on the tool point of o's only grasp (3 cm south of o's axis, 1 cm off
+        // its surface): every arm configuration with that grasp puts the end of link_3 (the
+        // tool frame is on its end face) into the ball.
+        let ball = |xyz: &str| {
+            format!("[[objects]]\nid = \"b\"\nshape = \"sphere\"\nradius = 0.008\nxyz = {xyz}\n")
+        };
+        let near = cell("facts_near.toml", &ball("[0.6, -0.23, 0.0]"));
+        with_facts(&near, |facts, cx, state| {
+            assert!(facts.obstructs(cx, state, 1, 0).unwrap());
+            // o does not obstruct the ball (it has no grasps), nor anything itself.
+            assert!(!facts.obstructs(cx, state, 0, 1).unwrap());
+        });
+        let far = cell("facts_far.toml", &ball("[0.6, 0.5, 0.0]"));
+        with_facts(&far, |facts, cx, state| {
+            assert!(!facts.obstructs(cx, state, 1, 0).unwrap());
+        });
     }
 }

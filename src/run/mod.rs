@@ -60,6 +60,9 @@ use facts::{Facts, Names};
 const MAX_RELAY_ROUTES: usize = 6;
 /// Routes whose legs are planned at most per relay.
 const MAX_PLANNED_RELAYS: usize = 3;
+/// Failed motion-planning queries allowed per action (its motions, or its relay) before it
+/// is given up: each can take the planner's whole time limit.
+const MAX_FAILED_QUERIES: usize = 4;
 
 /// Why `relay run` could not run.
 #[derive(Debug, thiserror::Error)]
@@ -367,7 +370,7 @@ fn check_spec(
                 let id = spec.id(name);
                 let ok = match role {
                     Role::Arm | Role::Giver | Role::Taker => s.robot(id).is_some(),
-                    Role::Object => s.objects.iter().any(|o| o.solid.id == id),
+                    Role::Object | Role::Blocker => s.objects.iter().any(|o| o.solid.id == id),
                     Role::Place => spec.place(name).is_some(),
                     Role::Ignored => true,
                 };
@@ -506,7 +509,7 @@ impl<'a> Sim<'a> {
                 Role::Taker => r.taker = self.robot_index(arg),
                 Role::Object => r.object = self.object_index(arg),
                 Role::Place => r.place = self.spec.places.iter().position(|(p, _)| p == arg),
-                Role::Ignored => {}
+                Role::Ignored | Role::Blocker => {}
             }
         }
         Some(r)
@@ -700,7 +703,10 @@ impl<'a> Sim<'a> {
                 (vec![g, t], Finish::Hold(self.next_place(o)), o)
             }
         };
-        match self.commit(object, &chain, &finish)? {
+        self.cx.failure_budget = Some(MAX_FAILED_QUERIES);
+        let done = self.commit(object, &chain, &finish);
+        self.cx.failure_budget = None;
+        match done? {
             Ok(d) => Ok(Ok((chain, d))),
             Err(f) => Ok(Err(f
                 .iter()
@@ -810,6 +816,20 @@ impl<'a> Sim<'a> {
                     .into(),
             ));
         }
+        self.cx.failure_budget = Some(MAX_FAILED_QUERIES);
+        let out = self.relay_through(object, &end, &finish, chains);
+        self.cx.failure_budget = None;
+        out
+    }
+
+    /// [`Sim::relay`] through `chains`, in order.
+    fn relay_through(
+        &mut self,
+        object: usize,
+        end: &RelayEnd,
+        finish: &Finish,
+        chains: Vec<Vec<usize>>,
+    ) -> Result<Result<Vec<usize>, String>, PlanError> {
         let mut why = Vec::new();
         let mut planned = 0;
         for c in chains {
@@ -828,7 +848,7 @@ impl<'a> Sim<'a> {
                     continue;
                 }
             }
-            if let RelayEnd::At(p) = &end {
+            if let RelayEnd::At(p) = end {
                 let last = *c.last().expect("an arm");
                 if !chain::can_hold_at(&mut self.cx, &self.state, last, object, p, None)? {
                     why.push(format!(
@@ -839,7 +859,7 @@ impl<'a> Sim<'a> {
                 }
             }
             planned += 1;
-            match self.commit(object, &c, &finish)? {
+            match self.commit(object, &c, finish)? {
                 Ok(_) => return Ok(Ok(c)),
                 Err(f) => why.extend(f.iter().map(ToString::to_string)),
             }

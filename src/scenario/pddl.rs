@@ -18,6 +18,8 @@
 //! [pddl.geometric]     # predicate = test over its parameters' roles
 //! is_pos_reachable = { test = "reachable", args = ["place", "arm"] }
 //! grocery_item_at_pos = { test = "at", args = ["place", "object"] }
+//! can_hand_over = { test = "handover", args = ["giver", "taker"] }
+//! obstructs = { test = "obstructs", args = ["blocker", "object"] }
 //!
 //! [pddl.actions]       # action = motions over its parameters' roles ("_": not used)
 //! pick = { motion = "pick", args = ["arm", "object", "place"] }
@@ -46,6 +48,8 @@ pub enum Role {
     Taker,
     /// A movable object.
     Object,
+    /// An object that may be in another's way (`obstructs`).
+    Blocker,
     /// A named place.
     Place,
     /// Not used by the mapping.
@@ -59,6 +63,7 @@ impl Role {
             "giver" => Role::Giver,
             "taker" => Role::Taker,
             "object" => Role::Object,
+            "blocker" => Role::Blocker,
             "place" => Role::Place,
             "_" => Role::Ignored,
             _ => return None,
@@ -82,16 +87,29 @@ pub enum GeoTest {
     Holds,
     /// `(arm)`: the arm holds nothing.
     Free,
+    /// `(giver, taker)`: a meet point exists between the two arms where they stand, for some
+    /// object (of each distinct shape and grasp set) and a pair of its distinct grasps, with
+    /// the static world (the other arms and objects out of the way).
+    Handover,
+    /// `(blocker, object)`: both rest, and some arm that can hold the object where it rests
+    /// with the blocker out of the way cannot with the blocker where it is.
+    Obstructs,
 }
 
 impl GeoTest {
-    const ALL: [(&'static str, GeoTest, &'static [Role]); 6] = [
+    const ALL: [(&'static str, GeoTest, &'static [Role]); 8] = [
         ("reachable", GeoTest::Reachable, &[Role::Place, Role::Arm]),
         ("at", GeoTest::At, &[Role::Place, Role::Object]),
         ("empty", GeoTest::Empty, &[Role::Place]),
         ("occupied", GeoTest::Occupied, &[Role::Place]),
         ("holds", GeoTest::Holds, &[Role::Arm, Role::Object]),
         ("free", GeoTest::Free, &[Role::Arm]),
+        ("handover", GeoTest::Handover, &[Role::Giver, Role::Taker]),
+        (
+            "obstructs",
+            GeoTest::Obstructs,
+            &[Role::Blocker, Role::Object],
+        ),
     ];
 
     /// The roles the test needs, each once.
@@ -222,7 +240,7 @@ fn roles(
         let role = Role::parse(a).ok_or_else(|| {
             ctx.err(
                 format!("{place}.args[{i}]"),
-                format!("unknown role '{a}' (roles: arm, giver, taker, object, place, _)"),
+                format!("unknown role '{a}' (roles: arm, giver, taker, object, blocker, place, _)"),
             )
         })?;
         out.push(role);
@@ -283,7 +301,8 @@ pub(super) fn parse(ctx: &Ctx<'_>, p: &raw::Pddl) -> Result<PddlSpec, ScenarioEr
                 ctx.err(
                     format!("{place}.test"),
                     format!(
-                        "unknown test '{name}' (tests: reachable, at, empty, occupied, holds, free)"
+                        "unknown test '{name}' (tests: {})",
+                        GeoTest::ALL.map(|t| t.0).join(", ")
                     ),
                 )
             })?;
@@ -309,7 +328,10 @@ pub(super) fn parse(ctx: &Ctx<'_>, p: &raw::Pddl) -> Result<PddlSpec, ScenarioEr
             .ok_or_else(|| {
                 ctx.err(
                     format!("{place}.motion"),
-                    format!("unknown motion '{name}' (motions: pick, place, handover, none)"),
+                    format!(
+                        "unknown motion '{name}' (motions: {})",
+                        ActionMotion::ALL.map(|t| t.0).join(", ")
+                    ),
                 )
             })?;
         actions.push(ActionSpec {
