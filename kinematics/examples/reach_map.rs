@@ -6,11 +6,14 @@
 //! ```
 //!
 //! Prints one JSON line `{"robot","voxel","directions","rolls","orientations","ik_attempts",
-//! "solver","threads","reach_radius","reach_bound","voxels","tried_voxels","reachable_voxels",
-//! "solved_orientations","build_s","file_bytes","json_bytes","reloaded"}`: `tried_voxels` are
-//! those that meet the
-//! proven reach bound (all of them with `--no-prune`), `solved_orientations` the (voxel,
-//! orientation) pairs with a verified solution, `file_bytes` the binary file's size
+//! "solver","threads","reach_radius","reach_bound","voxels","tried_voxels","position_skipped",
+//! "warm_start","position_check","reachable_voxels","solved_orientations","build_s","cpu_s",
+//! "baseline","file_bytes","json_bytes","reloaded"}`: `tried_voxels` are those that meet the
+//! proven reach bound (all of them with `--no-prune`), `position_skipped` those of them the
+//! position check declared unreachable, `solved_orientations` the (voxel, orientation) pairs
+//! with a verified solution, `cpu_s` the CPU seconds of the build (all threads), `baseline`
+//! (with `--compare-baseline`; else null) `{"build_s","cpu_s","reachable_voxels",
+//! "solved_orientations"}` of the per-voxel build run first in the same process, `file_bytes` the binary file's size
 //! (`--out`), `json_bytes` the JSON file's (`--json-out`), `reloaded` whether the files read
 //! back equal to the built map. `--progress` shows a progress bar on stderr (one line per 10%
 //! when stderr is not a terminal). Bad arguments or files: one line on stderr, exit status 2.
@@ -78,6 +81,17 @@ struct Args {
     /// Show progress on stderr.
     #[arg(long)]
     progress: bool,
+    /// Solve every voxel alone (no warm starts from the previous voxel of the row).
+    #[arg(long)]
+    no_warm_start: bool,
+    /// No position check before the orientations.
+    #[arg(long)]
+    no_position_check: bool,
+    /// Also build, in the same process and before the map, the baseline: the per-voxel build
+    /// (no warm starts, no position check) with the same other options; reports its time,
+    /// its reachable voxels and solved orientations.
+    #[arg(long)]
+    compare_baseline: bool,
 }
 
 fn main() -> ExitCode {
@@ -99,14 +113,36 @@ fn main() -> ExitCode {
         rng_seed: args.seed,
         prune: !args.no_prune,
         progress: args.progress,
+        warm_start: !args.no_warm_start,
+        position_check: !args.no_position_check,
         ..ReachabilityOptions::default()
     };
-    let start = Instant::now();
-    let map = match ReachabilityMap::build(&chain, &options) {
-        Ok(map) => map,
+    let mut baseline = serde_json::Value::Null;
+    if args.compare_baseline {
+        let per_voxel = ReachabilityOptions {
+            warm_start: false,
+            position_check: false,
+            ..options.clone()
+        };
+        let (start, cpu) = (Instant::now(), cpu_s());
+        let map = match ReachabilityMap::build(&chain, &per_voxel) {
+            Ok(map) => map,
+            Err(e) => return fail("reach_map", &e),
+        };
+        baseline = json!({
+            "build_s": start.elapsed().as_secs_f64(),
+            "cpu_s": cpu_s().zip(cpu).map(|(b, a)| b - a),
+            "reachable_voxels": map.reachable_voxel_count(),
+            "solved_orientations": solved(&map),
+        });
+    }
+    let (start, cpu) = (Instant::now(), cpu_s());
+    let (map, report) = match ReachabilityMap::build_with_report(&chain, &options) {
+        Ok(built) => built,
         Err(e) => return fail("reach_map", &e),
     };
     let build_s = start.elapsed().as_secs_f64();
+    let build_cpu_s = cpu_s().zip(cpu).map(|(b, a)| b - a);
     let mut reloaded = None;
     let mut sizes = [None, None];
     let files = [(&args.out, false), (&args.json_out, true)];
@@ -131,9 +167,6 @@ fn main() -> ExitCode {
         }
         *slot = std::fs::metadata(path).ok().map(|m| m.len());
     }
-    let tried = (0..map.voxels().len())
-        .filter(|&i| !options.prune || map.meets_bound(i))
-        .count();
     let bound = map.reach_bound();
     println!(
         "{}",
@@ -153,18 +186,40 @@ fn main() -> ExitCode {
                 "radius": bound.radius,
             },
             "voxels": map.voxels().len(),
-            "tried_voxels": tried,
+            "tried_voxels": report.tried_voxels,
+            "position_skipped": report.position_skipped.len(),
+            "warm_start": options.warm_start,
+            "position_check": options.position_check,
             "reachable_voxels": map.reachable_voxel_count(),
-            "solved_orientations": map
-                .voxels()
-                .iter()
-                .map(|v| u64::from(v.reachable_orientations))
-                .sum::<u64>(),
+            "solved_orientations": solved(&map),
             "build_s": build_s,
+            "cpu_s": build_cpu_s,
+            "baseline": baseline,
             "file_bytes": sizes[0],
             "json_bytes": sizes[1],
             "reloaded": reloaded,
         })
     );
     ExitCode::SUCCESS
+}
+
+/// CPU time of this process's threads so far (the sum of the first field of
+/// `/proc/self/task/*/schedstat`, nanoseconds on the CPU), in seconds; `None` where that is
+/// not readable (not Linux). The rayon pool's threads live as long as the process, so the
+/// difference of two readings is the CPU time in between.
+fn cpu_s() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-9)
+}
+
+/// The (voxel, orientation) pairs with a verified solution.
+fn solved(map: &ReachabilityMap) -> u64 {
+    map.voxels()
+        .iter()
+        .map(|v| u64::from(v.reachable_orientations))
+        .sum()
 }

@@ -115,6 +115,19 @@ pub enum KinematicsError {
         /// What went wrong.
         kind: MapFileError,
     },
+    /// A reachability map used with a chain it was not built for
+    /// ([`crate::ReachabilityMap::check_chain`]).
+    #[error(
+        "the reachability map is not of this chain: the map's {what} is {map}, the chain's {chain}"
+    )]
+    MapMismatch {
+        /// What differs: "base link", "tip link", "joint count" or "reach bound".
+        what: &'static str,
+        /// The map's value.
+        map: String,
+        /// The chain's value.
+        chain: String,
+    },
     /// An option value that cannot be used (e.g. a voxel size of 0).
     #[error("invalid option {option}: {reason}")]
     InvalidOptions {

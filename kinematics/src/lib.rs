@@ -83,7 +83,7 @@ pub use ik_options::{IkOptions, IkPick, IkSolverKind, IkStrategy, RobustIkOption
 pub use joint::{ChainSegment, JointLimit, JointType};
 pub use measures::{Reach, ReachBound};
 pub use model::Kinematics;
-pub use reach_map::{ReachabilityMap, ReachabilityOptions, Voxel, Witness};
+pub use reach_map::{BuildReport, ReachabilityMap, ReachabilityOptions, Voxel, Witness};
 
 /// The README's example, compiled and run as a doc test.
 #[cfg(doctest)]

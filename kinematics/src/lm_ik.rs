@@ -26,6 +26,24 @@ pub(crate) struct LmParams {
     pub(crate) position_eps: f64,
     /// ... and the orientation error at most this (rad).
     pub(crate) orientation_eps: f64,
+    /// Give up when the error falls too slowly (a restart is cheaper). `false`: run until
+    /// converged, stuck (no step lowers the error) or out of iterations, so that a stuck run's
+    /// error is that of a local minimum ([`Scratch::outcome`]).
+    pub(crate) give_up_when_slow: bool,
+    /// Every this many iterations the error must have halved, or the run gives up (with
+    /// `give_up_when_slow`).
+    pub(crate) stall_window: u32,
+}
+
+/// How the last run ended ([`Scratch::outcome`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    Converged,
+    /// No step lowered the error, however damped: a (projected) stationary point.
+    Stuck,
+    /// Gave up before converging or getting stuck: slow progress, iterations, a halt, or a
+    /// singular system.
+    Inconclusive,
 }
 
 /// Weight of the orientation rows against the position rows (metres per radian) in the
@@ -37,8 +55,9 @@ const LAMBDA_MIN: f64 = 1e-10;
 const LAMBDA_MAX: f64 = 1e3;
 const LAMBDA_DOWN: f64 = 0.2;
 const LAMBDA_UP: f64 = 6.0;
-/// Every this many iterations the error must have fallen ...
-const STALL_WINDOW: u32 = 10;
+/// Every this many iterations the error must have fallen (the default of
+/// [`LmParams::stall_window`]) ...
+pub(crate) const STALL_WINDOW: u32 = 10;
 /// ... to below this fraction of its value at the previous check (squared norms).
 const STALL_RATIO: f64 = 0.5;
 
@@ -51,6 +70,8 @@ pub(crate) struct Scratch {
     q: Vec<f64>,
     trial: Vec<f64>,
     dq: Vec<f64>,
+    /// How the last run ended, and its final position error (m).
+    pub(crate) outcome: (Outcome, f64),
 }
 
 impl Scratch {
@@ -62,6 +83,7 @@ impl Scratch {
             q: vec![0.0; dof],
             trial: vec![0.0; dof],
             dq: vec![0.0; dof],
+            outcome: (Outcome::Inconclusive, f64::INFINITY),
         }
     }
 }
@@ -123,6 +145,20 @@ pub(crate) fn solve(
     halt: Halt<'_>,
     ws: &mut Scratch,
 ) -> Option<Vec<f64>> {
+    let (outcome, e) = run(chain, target, start, params, halt, ws);
+    ws.outcome = (outcome, e.fixed_rows::<3>(0).norm());
+    (outcome == Outcome::Converged).then(|| ws.q.clone())
+}
+
+/// The run of [`solve`]: how it ended and the final error (the final joint values in `ws.q`).
+fn run(
+    chain: &RustFk,
+    target: &Isometry3<f64>,
+    start: &[f64],
+    params: &LmParams,
+    halt: Halt<'_>,
+    ws: &mut Scratch,
+) -> (Outcome, Vector6<f64>) {
     let n = chain.dof();
     let (lower, upper) = (chain.lower(), chain.upper());
     for i in 0..n {
@@ -135,15 +171,15 @@ pub(crate) fn solve(
     let mut checkpoint = cost;
     for iteration in 1..=params.max_iterations {
         if converged(&e, params) {
-            return Some(ws.q.clone());
+            return (Outcome::Converged, e);
         }
         if halt.now() {
-            return None;
+            return (Outcome::Inconclusive, e);
         }
         // Slow progress means a local minimum or a long way round: a restart is cheaper.
-        if iteration % STALL_WINDOW == 0 {
+        if params.give_up_when_slow && iteration % params.stall_window == 0 {
             if cost > checkpoint * STALL_RATIO {
-                return None;
+                return (Outcome::Inconclusive, e);
             }
             checkpoint = cost;
         }
@@ -157,7 +193,7 @@ pub(crate) fn solve(
         }
         let we = weighted(&e);
         if !damped_step(&ws.masked, &we, lambda, &mut ws.dq) {
-            return None;
+            return (Outcome::Inconclusive, e);
         }
         // Freeze joints on a bound that the step would push outwards, and solve again.
         let mut frozen = false;
@@ -170,7 +206,7 @@ pub(crate) fn solve(
             }
         }
         if frozen && !damped_step(&ws.masked, &we, lambda, &mut ws.dq) {
-            return None;
+            return (Outcome::Inconclusive, e);
         }
         for i in 0..n {
             ws.trial[i] = (ws.q[i] + ws.dq[i]).clamp(lower[i], upper[i]);
@@ -187,11 +223,15 @@ pub(crate) fn solve(
         } else {
             lambda *= LAMBDA_UP;
             if lambda > LAMBDA_MAX {
-                return None;
+                return (Outcome::Stuck, e);
             }
         }
     }
-    converged(&e, params).then(|| ws.q.clone())
+    if converged(&e, params) {
+        (Outcome::Converged, e)
+    } else {
+        (Outcome::Inconclusive, e)
+    }
 }
 
 #[cfg(test)]
@@ -209,6 +249,8 @@ mod tests {
             position_only,
             position_eps: 1e-7,
             orientation_eps: 1e-6,
+            give_up_when_slow: true,
+            stall_window: STALL_WINDOW,
         }
     }
 

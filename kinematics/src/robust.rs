@@ -225,6 +225,8 @@ impl Chain {
             position_only: options.position_only,
             position_eps: options.position_tolerance * 0.1,
             orientation_eps: options.orientation_tolerance * 0.1,
+            give_up_when_slow: true,
+            stall_window: lm_ik::STALL_WINDOW,
         };
         let mut ws = Scratch::new(self.dof());
         let mut rng = restart_rng(options, 1);
@@ -317,7 +319,7 @@ impl Chain {
 
     /// [`Chain::verify`] with the pure-Rust FK (no lock: usable while KDL works in another
     /// thread).
-    fn verify_rust_fk(
+    pub(crate) fn verify_rust_fk(
         &self,
         target: &Isometry3<f64>,
         q: &[f64],
@@ -331,7 +333,7 @@ impl Chain {
     }
 
     /// Whether FK of `q` reaches `target` within the tolerances of `options`.
-    fn verify(
+    pub(crate) fn verify(
         &self,
         target: &Isometry3<f64>,
         q: &[f64],

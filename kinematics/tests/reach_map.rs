@@ -296,10 +296,19 @@ fn the_reach_bound_contains_the_tip_and_is_tight_for_a_planar_arm() {
 #[test]
 fn maps_are_deterministic_for_both_deterministic_solvers_whatever_the_thread_count() {
     let c = spatial();
-    for strategy in [IkStrategy::Optimisation, IkStrategy::Kdl] {
+    for (strategy, swept) in [
+        (IkStrategy::Optimisation, true),
+        (IkStrategy::Kdl, true),
+        (IkStrategy::Optimisation, false),
+        (IkStrategy::Kdl, false),
+    ] {
+        // `swept`: rows with warm starts and the position check (the default); else every
+        // voxel alone.
         let options = ReachabilityOptions {
             voxel_size: 0.5,
             ik_strategy: strategy,
+            warm_start: swept,
+            position_check: swept,
             ..coarse()
         };
         // One worker thread and three (on two cores): the same map.
@@ -312,8 +321,11 @@ fn maps_are_deterministic_for_both_deterministic_solvers_whatever_the_thread_cou
         };
         let a = build_with(1);
         let b = build_with(3);
-        assert!(a == b, "{strategy:?}: two builds with the same seed differ");
-        assert!(a.reachable_voxel_count() > 0, "{strategy:?}");
+        assert!(
+            a == b,
+            "{strategy:?} {swept}: two builds with the same seed differ"
+        );
+        assert!(a.reachable_voxel_count() > 0, "{strategy:?} {swept}");
     }
     let race = ReachabilityOptions {
         ik_strategy: IkStrategy::Race,
@@ -499,10 +511,239 @@ fn bad_options_are_rejected() {
             },
             "ik_attempts",
         ),
+        (
+            ReachabilityOptions {
+                position_attempts: 0,
+                ..coarse()
+            },
+            "position_attempts",
+        ),
     ] {
         match ReachabilityMap::build(&c, &options) {
             Err(KinematicsError::InvalidOptions { option, .. }) => assert_eq!(option, name),
             other => panic!("{name}: {other:?}"),
+        }
+    }
+}
+
+/// The 6-neighbours of voxel `i` inside the grid.
+fn neighbours(map: &ReachabilityMap, i: usize) -> Vec<usize> {
+    let [nx, ny, nz] = map.dims();
+    let (x, y, z) = (i % nx, (i / nx) % ny, i / (nx * ny));
+    let mut out = Vec::new();
+    for (dx, dy, dz) in [
+        (-1, 0, 0),
+        (1, 0, 0),
+        (0, -1, 0),
+        (0, 1, 0),
+        (0, 0, -1),
+        (0, 0, 1),
+    ] {
+        let (a, b, c) = (x as i64 + dx, y as i64 + dy, z as i64 + dz);
+        if a >= 0 && b >= 0 && c >= 0 && a < nx as i64 && b < ny as i64 && c < nz as i64 {
+            out.push(a as usize + nx * (b as usize + ny * c as usize));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_position_check_skips_no_voxel_that_ik_reaches() {
+    // Oracles: the map built without the check (every orientation tried at every voxel in
+    // the bound), and KDL's position-only LMA with 64 restarts at each skipped centre.
+    let mut boundary_total = 0;
+    for (c, options) in [
+        (spatial(), coarse()),
+        (
+            wrist_arm(),
+            ReachabilityOptions {
+                voxel_size: 0.15,
+                directions: 3,
+                rolls: 1,
+                ..coarse()
+            },
+        ),
+        (
+            panda(),
+            ReachabilityOptions {
+                voxel_size: 0.2,
+                directions: 3,
+                rolls: 1,
+                ..panda_coarse()
+            },
+        ),
+    ] {
+        let (checked, report) = ReachabilityMap::build_with_report(&c, &options).unwrap();
+        let unchecked = ReachabilityMap::build(
+            &c,
+            &ReachabilityOptions {
+                position_check: false,
+                ..options.clone()
+            },
+        )
+        .unwrap();
+        let skipped = &report.position_skipped;
+        let tried = (0..checked.voxels().len())
+            .filter(|&i| checked.meets_bound(i))
+            .count();
+        assert_eq!(report.tried_voxels, tried);
+        // The check does skip: at least a tenth of the tried voxels.
+        assert!(
+            skipped.len() * 10 >= tried,
+            "{}: {} of {tried} skipped",
+            c.tip(),
+            skipped.len()
+        );
+        let oracle = kinematics::RobustIkOptions {
+            timeout: None,
+            max_attempts: 64,
+            position_only: true,
+            strategy: IkStrategy::Kdl,
+            rng_seed: 3,
+            ..kinematics::RobustIkOptions::default()
+        };
+        let seed: Vec<f64> = c
+            .limits()
+            .iter()
+            .map(|l| 0.0f64.clamp(l.lower, l.upper))
+            .collect();
+        for &i in skipped {
+            assert_eq!(checked.voxels()[i], kinematics::Voxel::default());
+            assert_eq!(
+                unchecked.voxels()[i].reachable_orientations,
+                0,
+                "{}: voxel {i} skipped, but the full search reaches it",
+                c.tip()
+            );
+            let target = Isometry3::from_parts(
+                Translation3::from(checked.centre_of(i).coords),
+                Default::default(),
+            );
+            assert!(
+                c.ik_robust(&target, &seed, &oracle).is_err(),
+                "{}: voxel {i} skipped, but KDL reaches its centre",
+                c.tip()
+            );
+        }
+        // Teeth: skipped voxels right next to reachable ones (the boundary, where a wrong
+        // check would lose voxels).
+        let boundary = skipped
+            .iter()
+            .filter(|&&i| {
+                neighbours(&unchecked, i)
+                    .iter()
+                    .any(|&j| unchecked.voxels()[j].reachable_orientations > 0)
+            })
+            .count();
+        assert!(
+            boundary >= 5,
+            "{}: {boundary} skipped boundary voxels",
+            c.tip()
+        );
+        boundary_total += boundary;
+        // Elsewhere the two maps differ only where the IK's seeds do (the check's solution is
+        // one): about as many reachable voxels.
+        let (with, without) = (
+            checked.reachable_voxel_count(),
+            unchecked.reachable_voxel_count(),
+        );
+        assert!(
+            with.abs_diff(without) * 20 <= without,
+            "{with} vs {without}"
+        );
+    }
+    assert!(boundary_total >= 40, "{boundary_total}");
+}
+
+#[test]
+fn scores_agree_with_direct_ik_at_sampled_voxels() {
+    // The oracle: KDL's LMA with 64 restarts, per orientation, at sampled voxel centres of the
+    // Panda's map (built with the optimisation solver, warm starts and the position check).
+    let c = panda();
+    let options = ReachabilityOptions {
+        voxel_size: 0.2,
+        directions: 4,
+        rolls: 2,
+        reach_samples: 300,
+        ..ReachabilityOptions::default()
+    };
+    let (map, _) = ReachabilityMap::build_with_report(&c, &options).unwrap();
+    let n = map.orientation_count();
+    let oracle = kinematics::RobustIkOptions {
+        timeout: None,
+        max_attempts: 64,
+        strategy: IkStrategy::Kdl,
+        rng_seed: 8,
+        ..kinematics::RobustIkOptions::default()
+    };
+    let seed = vec![0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0];
+    let tried: Vec<usize> = (0..map.voxels().len())
+        .filter(|&i| map.meets_bound(i))
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (mut map_total, mut oracle_total, mut partial, mut reachable) = (0, 0, 0, 0);
+    for _ in 0..40 {
+        let i = tried[rng.random_range(0..tried.len())];
+        let centre = map.centre_of(i);
+        let found = (0..n)
+            .filter(|&k| {
+                let target =
+                    Isometry3::from_parts(Translation3::from(centre.coords), map.orientation(k));
+                c.ik_robust(&target, &seed, &oracle).is_ok()
+            })
+            .count();
+        let counted = map.voxels()[i].reachable_orientations as usize;
+        assert_eq!(map.score(&centre), counted as f64 / n as f64);
+        assert_eq!(
+            counted > 0,
+            found > 0,
+            "voxel {i}: the map counts {counted}, direct IK finds {found} of {n}"
+        );
+        assert!(
+            counted.abs_diff(found) <= 1,
+            "voxel {i}: the map counts {counted}, direct IK finds {found} of {n}"
+        );
+        map_total += counted;
+        oracle_total += found;
+        partial += usize::from(found > 0 && found < n);
+        reachable += usize::from(found > 0);
+    }
+    // Enough reachable voxels with partial scores for the comparison to mean something.
+    assert!(
+        reachable >= 10 && partial >= 5,
+        "{reachable} reachable, {partial} partial"
+    );
+    assert!(
+        map_total.abs_diff(oracle_total) * 20 <= oracle_total,
+        "map {map_total}, direct IK {oracle_total}"
+    );
+}
+
+#[test]
+fn a_map_knows_its_chain() {
+    let c = spatial();
+    let map = ReachabilityMap::build(&c, &coarse()).unwrap();
+    map.check_chain(&c).unwrap();
+    // The same links and joints, one link 1 cm longer.
+    let urdf = std::fs::read_to_string(common::test_robot_path()).unwrap();
+    let longer = urdf.replace(
+        r#"<origin xyz="0 0 0.45" rpy="0 0 0"/>"#,
+        r#"<origin xyz="0 0 0.46" rpy="0 0 0"/>"#,
+    );
+    assert_ne!(urdf, longer);
+    let longer = Chain::from_urdf_str(&longer, "base_link", "s_tip").unwrap();
+    let shorter = common::chain("base_link", "s_link6");
+    for (other, what) in [
+        (panda(), "base link"),
+        (common::planar(), "tip link"),
+        (shorter, "tip link"),
+        (longer, "reach bound"),
+    ] {
+        match map.check_chain(&other) {
+            Err(e @ KinematicsError::MapMismatch { .. }) => {
+                assert!(e.to_string().contains(what), "{e}");
+            }
+            other => panic!("{what}: {other:?}"),
         }
     }
 }

@@ -9,14 +9,20 @@
 //!   axis along points of a spherical Fibonacci lattice — each with
 //!   [`ReachabilityOptions::rolls`] evenly spaced roll angles about the tool's z axis
 //!   ([`ReachabilityMap::orientation`]).
-//! - **IK.** [`Chain::ik_robust`] with the optimisation solver (or KDL's) alone, no wall-clock
-//!   budget, a fixed number of attempts and a seed derived from
-//!   [`ReachabilityOptions::rng_seed`], the voxel and the orientation: the same options give the
-//!   same map, bit for bit, whatever the thread count or the machine's load. Every solution is
-//!   within the limits and checked by KDL's FK before it is counted, so scores are lower
-//!   bounds: an orientation the IK missed counts as unreachable.
+//! - **IK.** The optimisation solver (bounded Levenberg-Marquardt on a pure-Rust FK) or KDL's
+//!   LMA ([`ReachabilityOptions::ik_strategy`]), no wall-clock budget, a fixed number of
+//!   attempts and seeds derived from [`ReachabilityOptions::rng_seed`], the voxel and the
+//!   orientation: the same options give the same map, bit for bit, whatever the thread count
+//!   or the machine's load. Every solution is within the limits and checked by KDL's FK before
+//!   it is counted, so scores are lower bounds: an orientation the IK missed counts as
+//!   unreachable.
+//! - **Sweep.** Each row of voxels along x is one job, its voxels solved in order, each
+//!   orientation first from its solution in the previous voxel
+//!   ([`ReachabilityOptions::warm_start`]): neighbouring voxels have neighbouring solutions.
 //! - **Pruning.** A voxel none of whose points lies in the reach-bound ball is not tried
-//!   (conservative: no point of it can be reached, so no solution is lost).
+//!   (conservative: no point of it can be reached, so no solution is lost). A voxel whose
+//!   centre no position-only run comes near is skipped too
+//!   ([`ReachabilityOptions::position_check`]; tested, not proven, to lose nothing).
 //! - **Files.** A compact, versioned, checksummed binary format ([`ReachabilityMap::save`],
 //!   [`ReachabilityMap::load`]; layout in [`ReachabilityMap::to_bytes`]) and JSON
 //!   ([`ReachabilityMap::save_json`], [`ReachabilityMap::load_json`]). Loading checks every field.
@@ -25,6 +31,7 @@
 //! `kinematics/RESULTS.md`, each with its command.
 
 mod format;
+mod sweep;
 
 /// Witness orientation index meaning "no witness" in a map file; also one more than the largest
 /// voxel count and orientation count a map can hold (both are stored as `u32`).
@@ -45,6 +52,7 @@ use crate::chain::Chain;
 use crate::error::{KinematicsError, MapFileError};
 use crate::ik_options::{IkStrategy, RobustIkOptions};
 use crate::measures::ReachBound;
+use sweep::Sweep;
 
 /// Options of [`ReachabilityMap::build`].
 #[derive(Debug, Clone, PartialEq)]
@@ -84,6 +92,25 @@ pub struct ReachabilityOptions {
     /// Report progress on stderr (default: false): an indicatif progress bar when stderr is a
     /// terminal, otherwise one line per 10% of the voxels tried.
     pub progress: bool,
+    /// Sweep each row of voxels (along x) in order and start each orientation's IK from its
+    /// solution in the previous voxel of the row, 5 cm away at the default size (default:
+    /// true). Rows are the unit of parallelism, so the map is still deterministic. `false`
+    /// (with `position_check` off too): every voxel alone, as before this option existed.
+    pub warm_start: bool,
+    /// Before the orientations, a position-only IK at the voxel centre (default: true):
+    /// bounded Levenberg-Marquardt (the optimisation solver, whatever
+    /// [`ReachabilityOptions::ik_strategy`]) run to convergence or to a local minimum, from
+    /// the previous voxel's solutions, the joint-space origin and seeded random starts,
+    /// [`ReachabilityOptions::position_attempts`] runs in all. Its solution seeds the
+    /// orientations. The voxel is skipped as unreachable only when every run ended in a local
+    /// minimum farther than half a voxel edge from the centre: no orientation can be reached
+    /// where no position is, and a reachable centre would have to trap every run away from
+    /// it. A run that converges slowly or runs out of iterations never skips. (This is a
+    /// test, not a proof; `tests/reach_map.rs` counts that it skips no voxel that the full
+    /// search reaches.)
+    pub position_check: bool,
+    /// Runs of the position check (default: 8).
+    pub position_attempts: usize,
 }
 
 impl Default for ReachabilityOptions {
@@ -99,6 +126,9 @@ impl Default for ReachabilityOptions {
             rng_seed: 0,
             prune: true,
             progress: false,
+            warm_start: true,
+            position_check: true,
+            position_attempts: 8,
         }
     }
 }
@@ -131,6 +161,12 @@ impl ReachabilityOptions {
         if self.ik_attempts == 0 {
             return bad("ik_attempts", "at least one IK attempt is needed");
         }
+        if self.position_check && self.position_attempts == 0 {
+            return bad(
+                "position_attempts",
+                "the position check needs at least one run (or turn it off)",
+            );
+        }
         if self.ik_strategy == IkStrategy::Race {
             return bad(
                 "ik_strategy",
@@ -140,6 +176,17 @@ impl ReachabilityOptions {
         }
         Ok(())
     }
+}
+
+/// What one [`ReachabilityMap::build_with_report`] did.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct BuildReport {
+    /// Voxels tried (those meeting the reach bound, or all of them without pruning).
+    pub tried_voxels: usize,
+    /// Voxels (indices, increasing) that the position check
+    /// ([`ReachabilityOptions::position_check`]) declared unreachable, so that no orientation
+    /// was tried there.
+    pub position_skipped: Vec<usize>,
 }
 
 /// An IK solution kept as evidence that a voxel is reachable.
@@ -274,10 +321,12 @@ impl Progress {
 impl ReachabilityMap {
     /// Computes the map of `chain` in parallel (rayon, one copy of the chain per rayon job).
     ///
-    /// Each voxel whose box meets the ball of [`Chain::reach_bound`] is tried at its centre in
-    /// every orientation with [`Chain::ik_robust`] (see [`ReachabilityOptions`]); the others
+    /// Each voxel whose box meets the ball of [`Chain::reach_bound`] is tried at its centre:
+    /// the position check, then every orientation (see [`ReachabilityOptions`]); the others
     /// stay empty (unless `prune` is off). Deterministic: the same chain and options give the
-    /// same map, whatever the thread count.
+    /// same map, whatever the thread count. With `warm_start` and `position_check` both off,
+    /// each voxel is solved alone with [`Chain::ik_robust`] (the build before those options
+    /// existed, kept as the baseline of `kinematics/examples/reach_map.rs`).
     ///
     /// Errors: [`KinematicsError::InvalidOptions`] for unusable options or a grid of more than
     /// 2³² − 1 voxels; [`KinematicsError::InvalidModel`] for a chain whose reach is unbounded;
@@ -286,6 +335,14 @@ impl ReachabilityMap {
         chain: &Chain,
         options: &ReachabilityOptions,
     ) -> Result<ReachabilityMap, KinematicsError> {
+        ReachabilityMap::build_with_report(chain, options).map(|(map, _)| map)
+    }
+
+    /// [`ReachabilityMap::build`], and what the build did ([`BuildReport`]).
+    pub fn build_with_report(
+        chain: &Chain,
+        options: &ReachabilityOptions,
+    ) -> Result<(ReachabilityMap, BuildReport), KinematicsError> {
         options.check()?;
         let reach = chain.reach(options.reach_samples, options.rng_seed)?;
         let bound = chain.reach_bound()?;
@@ -340,25 +397,52 @@ impl ReachabilityMap {
             .map(|index| !options.prune || map.meets_bound(index))
             .collect();
         let progress = Progress::new(options.progress, tried.iter().filter(|&&t| t).count());
-        let voxels: Result<Vec<Voxel>, KinematicsError> = (0..total)
+        let nx = dims[0];
+        // Per row: its voxels, and those the position check skipped.
+        type Row = (Vec<Voxel>, Vec<usize>);
+        let rows: Result<Vec<Row>, KinematicsError> = (0..total / nx)
             .into_par_iter()
             .map_init(
                 || chain.try_clone(),
-                |worker, index| {
-                    if !tried[index] {
-                        return Ok(Voxel::default());
-                    }
+                |worker, row| {
                     let worker = worker.as_ref().map_err(clone_error)?;
-                    let centre = map.centre_of(index);
-                    let voxel = solve_voxel(worker, &centre, &rotations, &seed_q, options, index)?;
-                    progress.inc();
-                    Ok(voxel)
+                    let mut sweep = Sweep::new(worker, &rotations, &seed_q, options);
+                    let mut voxels = Vec::with_capacity(nx);
+                    let mut skipped = Vec::new();
+                    for (index, &try_it) in tried.iter().enumerate().skip(row * nx).take(nx) {
+                        if !try_it {
+                            sweep.forget();
+                            voxels.push(Voxel::default());
+                            continue;
+                        }
+                        let centre = map.centre_of(index);
+                        let voxel = if options.warm_start || options.position_check {
+                            let (voxel, was_skipped) = sweep.voxel(&centre, index)?;
+                            if was_skipped {
+                                skipped.push(index);
+                            }
+                            voxel
+                        } else {
+                            solve_voxel(worker, &centre, &rotations, &seed_q, options, index)?
+                        };
+                        progress.inc();
+                        voxels.push(voxel);
+                    }
+                    Ok((voxels, skipped))
                 },
             )
             .collect();
         progress.finish();
-        map.voxels = voxels?;
-        Ok(map)
+        let mut report = BuildReport {
+            tried_voxels: tried.iter().filter(|&&t| t).count(),
+            position_skipped: Vec::new(),
+        };
+        map.voxels.reserve(total);
+        for (voxels, skipped) in rows? {
+            map.voxels.extend(voxels);
+            report.position_skipped.extend(skipped);
+        }
+        Ok((map, report))
     }
 
     /// Whether some point of voxel `index` lies within the proven reach bound (the point of
@@ -375,6 +459,38 @@ impl ReachabilityMap {
             centre[axis].clamp(c[axis] - half, c[axis] + half) - centre[axis]
         });
         nearest.norm() <= self.bound_radius
+    }
+
+    /// Whether the map was built for `chain`: the same base and tip links, joint count and
+    /// proven reach bound (which [`Chain::reach_bound`] computes from the joints' origins,
+    /// axes and, for prismatic joints, limits; equal to 1e-9 m), so that a map of another
+    /// robot, or of another version of the same URDF, is caught before it is used.
+    /// [`KinematicsError::MapMismatch`] names the first difference.
+    pub fn check_chain(&self, chain: &Chain) -> Result<(), KinematicsError> {
+        let mismatch = |what, map: String, chain: String| {
+            Err(KinematicsError::MapMismatch { what, map, chain })
+        };
+        if self.base != chain.base() {
+            return mismatch("base link", self.base.clone(), chain.base().to_owned());
+        }
+        if self.tip != chain.tip() {
+            return mismatch("tip link", self.tip.clone(), chain.tip().to_owned());
+        }
+        if self.dof != chain.dof() {
+            return mismatch("joint count", self.dof.to_string(), chain.dof().to_string());
+        }
+        let bound = chain.reach_bound()?;
+        let ours = self.reach_bound();
+        if (bound.centre - ours.centre).norm() > 1e-9 || (bound.radius - ours.radius).abs() > 1e-9 {
+            let show = |b: &ReachBound| {
+                format!(
+                    "a ball of {:.6} m around [{:.6}, {:.6}, {:.6}]",
+                    b.radius, b.centre.x, b.centre.y, b.centre.z
+                )
+            };
+            return mismatch("reach bound", show(&ours), show(&bound));
+        }
+        Ok(())
     }
 
     /// The base link the map is expressed in.
