@@ -3,12 +3,23 @@
 //! positions of seeded random joint vectors and the smallest ball around them,
 //! [`meetpoint::Arm::new`]) — and the scenario's obstacles as bounding spheres for the
 //! obstacle costs. At step `k` every mobile base stands where its `base_steps` put it.
+//!
+//! A robot whose scenario entry names a `reach_map` gets that map as its workspace instead
+//! ([`MapWorkspace`]): the graph's edges, and the robots reaching a task's start and goal,
+//! then follow the map's voxels. The reach sphere is still estimated for every robot (the meet
+//! points' analytic guess uses it).
+use std::any::Any;
 use std::sync::Arc;
 
+use kinematics::ReachabilityMap;
 use meetpoint::Sphere;
 use motion::scene::{Geometry, World};
-use nalgebra::{Isometry3, Point3};
-use ssg::{Arm, ArmId, Obstacle, ReachSphere, Route, RouteError, SharedRegion, SharedSpaceGraph};
+use nalgebra::{Isometry3, Point3, Vector3};
+use ssg::geometry::Ball;
+use ssg::{
+    Arm, ArmId, Obstacle, Overlap, ReachSphere, Route, RouteError, SharedRegion, SharedSpaceGraph,
+    Workspace,
+};
 
 use crate::scenario::{Scenario, ScenarioError};
 
@@ -25,6 +36,9 @@ pub struct ArmInfo {
     pub tool: Isometry3<f64>,
     /// The tool's reach sphere in the world at this step.
     pub reach: Sphere,
+    /// The robot's reachability map (base frame), when the scenario names one: then it, not
+    /// the sphere, is the robot's workspace in the graph.
+    pub map: Option<Arc<ReachabilityMap>>,
 }
 
 /// The SSG of a scenario at one step, with the robot behind every arm.
@@ -48,10 +62,10 @@ pub struct TaskReach {
     pub start: Isometry3<f64>,
     /// The task's goal pose.
     pub goal: Isometry3<f64>,
-    /// The robots whose reach sphere holds the start (`ArmSet_init`, Def. 4.2.2), in
-    /// scenario order.
+    /// The robots whose workspace (reach sphere, or map score above 0) holds the start
+    /// (`ArmSet_init`, Def. 4.2.2), in scenario order.
     pub reach_start: Vec<String>,
-    /// The robots whose reach sphere holds the goal (`ArmSet_goal`, Def. 4.2.3).
+    /// The robots whose workspace holds the goal (`ArmSet_goal`, Def. 4.2.3).
     pub reach_goal: Vec<String>,
     /// The fewest-handover chain (BFS, Def. 4.2.4), or why there is none
     /// ([`ScenarioGraph::explain`] words it with robot ids).
@@ -59,25 +73,154 @@ pub struct TaskReach {
 }
 
 /// The reach sphere of each robot in its base frame, estimated once (mobile bases move the
-/// sphere with them).
+/// sphere with them), and the reachability maps the scenario names.
 #[derive(Debug, Clone)]
 pub struct Reaches {
     /// Centre (chain base frame) and radius per robot, scenario order.
     pub local: Vec<(Point3<f64>, f64)>,
+    /// The reachability map per robot (`robots[i].reach_map`), scenario order.
+    pub maps: Vec<Option<Arc<ReachabilityMap>>>,
 }
 
 impl Reaches {
-    /// Estimates every robot's reach sphere from its kinematics (3000 seeded samples each).
+    /// Estimates every robot's reach sphere from its kinematics (3000 seeded samples each) and
+    /// reads the maps the scenario names, each checked against the robot's chain
+    /// ([`ReachabilityMap::check_chain`]). A map file that cannot be read or is damaged, a map
+    /// of another chain, and a map for a robot whose `tool` offset has a translation are
+    /// errors at `robots[i].reach_map` naming the file.
     pub fn estimate(scenario: &Scenario, world: &World) -> Result<Reaches, ScenarioError> {
         let mut local = Vec::with_capacity(scenario.robots.len());
+        let mut maps = Vec::with_capacity(scenario.robots.len());
         for (i, r) in scenario.robots.iter().enumerate() {
             let place = format!("robots[{i}]");
             let chain = world.chain(&r.id).map_err(|e| err(scenario, &place, e))?;
             let arm = meetpoint::Arm::new(chain, Isometry3::identity(), r.tool)
                 .map_err(|e| err(scenario, &place, e))?;
             local.push((arm.reach.centre, arm.reach.radius));
+            maps.push(match &r.reach_map {
+                Some(path) => Some(Arc::new(load_map(scenario, i, path, chain)?)),
+                None => None,
+            });
         }
-        Ok(Reaches { local })
+        Ok(Reaches { local, maps })
+    }
+}
+
+/// Reads robot `i`'s map and checks that it describes the robot's tool.
+fn load_map(
+    scenario: &Scenario,
+    i: usize,
+    path: &std::path::Path,
+    chain: &kinematics::Chain,
+) -> Result<ReachabilityMap, ScenarioError> {
+    let place = format!("robots[{i}].reach_map");
+    // KinematicsError::MapFile names the file itself.
+    let map = ReachabilityMap::load(path).map_err(|e| err(scenario, &place, e))?;
+    let in_file = |e: &dyn std::fmt::Display| {
+        err(
+            scenario,
+            &place,
+            format!("reachability map file {}: {e}", path.display()),
+        )
+    };
+    map.check_chain(chain).map_err(|e| in_file(&e))?;
+    let offset = scenario.robots[i].tool.translation.vector;
+    if offset.norm() > 1e-9 {
+        return Err(in_file(&format!(
+            "the map covers the tip link '{}', but the robot's tool is {:.4} m from it              (robots[{i}].tool); a map of a tool offset with a translation is not supported",
+            map.tip(),
+            offset.norm()
+        )));
+    }
+    Ok(map)
+}
+
+/// A robot's workspace from its reachability map (in the chain's base frame): the points
+/// whose voxel has a score above 0 ([`ReachabilityMap::score`], O(1) per point).
+///
+/// [`Workspace::overlap`] is exact at the map's resolution: two arms overlap where a
+/// reachable voxel centre of one lies in a reachable voxel of the other (both ways when both
+/// are maps, so the answer does not depend on which arm is asked), and the handover point is
+/// the hit nearest to the mean of the hits. With a reach sphere on the other side, the map's
+/// reachable voxel centres inside the sphere.
+#[derive(Debug, Clone)]
+pub struct MapWorkspace {
+    map: Arc<ReachabilityMap>,
+}
+
+impl MapWorkspace {
+    /// The workspace of `map`.
+    pub fn new(map: Arc<ReachabilityMap>) -> MapWorkspace {
+        MapWorkspace { map }
+    }
+
+    /// The map.
+    pub fn map(&self) -> &ReachabilityMap {
+        &self.map
+    }
+
+    /// The world positions of the map's reachable voxel centres (base at `pose`) that lie in
+    /// `other` placed at `other_pose`.
+    fn centres_in(
+        &self,
+        pose: &Isometry3<f64>,
+        other: &dyn Workspace,
+        other_pose: &Isometry3<f64>,
+    ) -> Vec<Point3<f64>> {
+        let other_ball = ssg::world_ball(other.bounding_ball(), other_pose);
+        (0..self.map.voxels().len())
+            .filter(|&i| self.map.voxels()[i].reachable_orientations > 0)
+            .map(|i| self.map.centre_of(i))
+            .filter(|c| self.contains_local(c))
+            .map(|c| pose * c)
+            .filter(|p| (p - other_ball.center).norm() <= other_ball.radius)
+            .filter(|p| other.contains(other_pose, p))
+            .collect()
+    }
+}
+
+impl Workspace for MapWorkspace {
+    fn bounding_ball(&self) -> Ball {
+        let b = self.map.reach_bound();
+        Ball {
+            center: b.centre,
+            radius: b.radius,
+        }
+    }
+
+    fn contains_local(&self, p: &Point3<f64>) -> bool {
+        self.map.score(p) > 0.0
+    }
+
+    fn overlap(
+        &self,
+        pose: &Isometry3<f64>,
+        other: &dyn Workspace,
+        other_pose: &Isometry3<f64>,
+    ) -> Option<Overlap> {
+        let mut hits = self.centres_in(pose, other, other_pose);
+        let cell = self.map.voxel_size().powi(3);
+        let mut volume = hits.len() as f64 * cell;
+        if let Some(them) = (other as &dyn Any).downcast_ref::<MapWorkspace>() {
+            let theirs = them.centres_in(other_pose, self, pose);
+            if hits.is_empty() {
+                volume = theirs.len() as f64 * them.map.voxel_size().powi(3);
+            }
+            hits.extend(theirs);
+        }
+        if hits.is_empty() {
+            return None;
+        }
+        let mean = hits.iter().fold(Vector3::zeros(), |acc, p| acc + p.coords) / hits.len() as f64;
+        let point = *hits.iter().min_by(|a, b| {
+            (a.coords - mean)
+                .norm_squared()
+                .total_cmp(&(b.coords - mean).norm_squared())
+        })?;
+        Some(Overlap::Witness {
+            point,
+            volume: Some(volume),
+        })
     }
 }
 
@@ -146,15 +289,24 @@ impl ScenarioGraph {
             let place = format!("robots[{i}]");
             let base = base_of(&r.id).map_err(|e| err(scenario, &place, e))?;
             let (c, radius) = reaches.local[i];
-            let ws = ReachSphere::with_center(c, radius).map_err(|e| err(scenario, &place, e))?;
             let id = ArmId(i as u32);
-            nodes.push(Arm::new(id, base, ws).with_label(r.id.clone()));
+            let map = reaches.maps.get(i).cloned().flatten();
+            let node = match &map {
+                Some(m) => Arm::new(id, base, MapWorkspace::new(Arc::clone(m))),
+                None => {
+                    let ws = ReachSphere::with_center(c, radius)
+                        .map_err(|e| err(scenario, &place, e))?;
+                    Arm::new(id, base, ws)
+                }
+            };
+            nodes.push(node.with_label(r.id.clone()));
             arms.push(ArmInfo {
                 robot: r.id.clone(),
                 id,
                 base,
                 tool: r.tool,
                 reach: Sphere::new(base * c, radius),
+                map,
             });
         }
         let obstacles = scenario
@@ -176,7 +328,7 @@ impl ScenarioGraph {
         &self.arms[id.0 as usize].robot
     }
 
-    /// The robots whose reach sphere holds `p`.
+    /// The robots whose workspace (reach sphere, or map score above 0) holds `p`.
     pub fn robots_reaching(&self, p: &Point3<f64>) -> Vec<String> {
         self.graph
             .arms_reaching(p)

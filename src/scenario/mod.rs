@@ -22,6 +22,7 @@
 //! tool = { xyz = [0.0, 0.0, 0.0] } # tool frame in the tip link: z approach, y closing
 //! start = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 //! base_steps = [{ step = 2, xyz = [1.0, 0.0, 0.0] }]        # mobile base: pose from step 2
+//! reach_map = "panda.map"          # optional: the chain's reachability map (see below)
 //!
 //! [[obstacles]]                     # shape = box (size, full edges) | sphere (radius) |
 //! id = "table"                      # cylinder, capsule (radius, length; along z) |
@@ -66,6 +67,19 @@
 //! handover_wait = 1.0
 //! route = "fewest_handovers"        # or obstacle_count, obstacle_volume
 //! ```
+//!
+//! **`reach_map`** (optional, per robot): a binary reachability map of the chain from
+//! `base_link` to `tip_link` (`kinematics::ReachabilityMap`, written by
+//! `cargo run --release -p kinematics --example reach_map -- --robot URDF --base BASE --tip TIP
+//! --out FILE`), relative to the scenario file. With one, the SSG (`relay ssg`, `relay plan`,
+//! `relay run`) uses the map instead of the robot's reach sphere for its workspace: a world
+//! point is in it when its voxel, after the base pose, has a score above 0; two arms share an
+//! edge only when a reachable voxel centre of one lies in a reachable voxel of the other; the
+//! robots reaching a task's start and goal are those whose map scores them above 0. Without
+//! one, the reach sphere (3000 seeded FK samples). When the graph is built, a missing or
+//! damaged file, a map of another chain (base or tip link, joint count or the URDF's proven
+//! reach bound differ) or a `tool` offset with a translation (the map covers the tip link's
+//! origin, not a point beside it) is an error naming the file and `robots[i].reach_map`.
 mod build;
 mod pddl;
 mod raw;
@@ -112,6 +126,9 @@ pub struct RobotSpec {
     pub start: Option<Vec<f64>>,
     /// Base poses of a mobile base from a step on, sorted by step.
     pub base_steps: Vec<(u32, Isometry3<f64>)>,
+    /// The chain's reachability-map file (resolved against the scenario's directory), if
+    /// given: the SSG's workspace of this robot (see the module docs).
+    pub reach_map: Option<PathBuf>,
 }
 
 /// A static obstacle, or the shape and pose of an object.
@@ -683,6 +700,11 @@ impl Scenario {
             let urdf = ctx.path(&format!("{place}.urdf"), &r.urdf)?;
             let base = ctx.raw_pose(&format!("{place}.base"), &r.base)?;
             let tool = ctx.raw_pose(&format!("{place}.tool"), &r.tool)?;
+            let reach_map = r
+                .reach_map
+                .as_ref()
+                .map(|m| ctx.path(&format!("{place}.reach_map"), m))
+                .transpose()?;
             if let Some(q) = &r.start {
                 ctx.finite(&format!("{place}.start"), q, None)?;
             }
@@ -707,6 +729,7 @@ impl Scenario {
                 tool,
                 start: r.start.clone(),
                 base_steps,
+                reach_map,
             });
         }
         let robot_known = |place: &str, id: &str| -> Result<(), ScenarioError> {

@@ -85,6 +85,8 @@ pub(super) struct Robot {
     /// Base poses of a mobile robot from step `k` on.
     #[serde(default)]
     pub base_steps: Vec<BaseStep>,
+    /// A reachability-map file of the chain (relative to the scenario file).
+    pub reach_map: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
