@@ -36,6 +36,9 @@ pub enum Command {
     /// The scenario's Shared Space Graph at a step: arms, overlaps, each task's arms and
     /// fewest-handover chain (advisory: exit 0 even without a route); `--json`, `--dot`, `--svg`.
     Ssg(cmd::ssg::SsgArgs),
+    /// Reachability maps of a scenario's robots (`reach build SCENARIO --robot ID -o FILE`),
+    /// for their `reach_map` key.
+    Reach(cmd::reach::ReachArgs),
     /// Benchmarks (`bench motion SCENARIO`): medians, p95s, success rates; `--json` lines.
     Bench(cmd::bench::BenchArgs),
     /// Plan the scenario's PDDL problem and dispatch it through a kinematic simulation: events
@@ -76,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Plan(args) => cmd::plan::run(args),
         Command::Meetpoint(args) => cmd::meetpoint::run(args),
         Command::Ssg(args) => cmd::ssg::run(args),
+        Command::Reach(args) => cmd::reach::run(args),
         Command::Validate(args) => cmd::validate::run(args),
         Command::Run(args) => cmd::run::run(args),
         Command::Gen(args) => cmd::generate::run(args),

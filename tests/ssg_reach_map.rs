@@ -319,3 +319,72 @@ fn bad_map_files_are_exit_2_naming_the_file_and_the_key() {
         assert!(!e.contains("panicked"), "{name}: {e}");
     }
 }
+
+#[test]
+fn relay_reach_build_writes_a_map_the_scenario_can_name() {
+    let plain = scenario("to_map", &|_| String::new());
+    let out = dir().join("built.map");
+    let o = relay(&[
+        "reach",
+        "build",
+        plain.to_str().unwrap(),
+        "--robot",
+        "b",
+        "-o",
+        out.to_str().unwrap(),
+        "--voxel",
+        "0.3",
+        "--directions",
+        "2",
+        "--rolls",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let map = ReachabilityMap::load(&out).unwrap();
+    map.check_chain(&panda()).unwrap();
+    assert_eq!(v["reachable_voxels"], map.reachable_voxel_count());
+    assert!(map.reachable_voxel_count() > 0);
+    assert_eq!(map.orientation_count(), 2);
+    // The same seed, the same map: built again by the library, byte for byte.
+    let again = ReachabilityMap::build(
+        &panda(),
+        &ReachabilityOptions {
+            voxel_size: 0.3,
+            directions: 2,
+            rolls: 1,
+            ..ReachabilityOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(again == map);
+    // Named by a relative path, it is used.
+    let named = scenario("named", &|i| {
+        if i == 0 {
+            "reach_map = \"built.map\"".into()
+        } else {
+            String::new()
+        }
+    });
+    let d = ssg_json(&named);
+    assert_eq!(d["arms"].as_array().unwrap().len(), BASES.len());
+    // An unknown robot: exit 2, nothing written.
+    let none = dir().join("none.map");
+    let o = relay(&[
+        "reach",
+        "build",
+        plain.to_str().unwrap(),
+        "--robot",
+        "zz",
+        "-o",
+        none.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--robot") && stderr(&o).contains("zz"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!none.exists());
+}

@@ -11,6 +11,7 @@ pub mod plan;
 pub mod plan_svg;
 pub mod planners;
 pub mod progress;
+pub mod reach;
 pub mod run;
 pub mod ssg;
 pub mod validate;

@@ -70,8 +70,8 @@
 //!
 //! **`reach_map`** (optional, per robot): a binary reachability map of the chain from
 //! `base_link` to `tip_link` (`kinematics::ReachabilityMap`, written by
-//! `cargo run --release -p kinematics --example reach_map -- --robot URDF --base BASE --tip TIP
-//! --out FILE`), relative to the scenario file. With one, the SSG (`relay ssg`, `relay plan`,
+//! `relay reach build SCENARIO --robot ID -o FILE [--voxel M --directions N --rolls N]`, or by
+//! the kinematics crate's `reach_map` example), relative to the scenario file. With one, the SSG (`relay ssg`, `relay plan`,
 //! `relay run`) uses the map instead of the robot's reach sphere for its workspace: a world
 //! point is in it when its voxel, after the base pose, has a score above 0; two arms share an
 //! edge only when a reachable voxel centre of one lies in a reachable voxel of the other; the
