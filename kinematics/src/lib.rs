@@ -13,10 +13,12 @@
 //! - Measures: [`Chain::manipulability`], [`Chain::position_manipulability`], [`Chain::reach`]
 //!   (sampled estimate), [`Chain::reach_bound`] (proven bound, [`ReachBound`]).
 //! - Reachability maps: [`ReachabilityMap`] — voxels × tool orientations (approach directions
-//!   × roll angles), deterministic optimisation IK, rayon-parallel with a progress bar, pruned
-//!   by the proven reach bound, saved in a checksummed binary format or JSON, queried by point
-//!   ([`ReachabilityMap::reachable`], [`ReachabilityMap::score`]); options in
-//!   [`ReachabilityOptions`], file errors in [`MapFileError`].
+//!   × roll angles), deterministic optimisation IK, rayon-parallel over rows of voxels swept
+//!   with warm starts, with a progress bar, pruned by the proven reach bound and a position
+//!   check ([`BuildReport`]), saved in a checksummed binary format or JSON, queried by point in
+//!   O(1) ([`ReachabilityMap::reachable`], [`ReachabilityMap::score`]), checked against a chain
+//!   ([`ReachabilityMap::check_chain`]); options in [`ReachabilityOptions`], file errors in
+//!   [`MapFileError`].
 //! - [`Kinematics`]: the trait other crates code against (implemented by [`Chain`]).
 //! - Errors: [`KinematicsError`], KDL solver status [`SolverCode`].
 //!
