@@ -50,7 +50,7 @@ pub use config::{CostConvergence, Objective, ParamValue, PlannerConfig, Terminat
 pub use error::{MotionError, ShimStatus};
 pub use ffi::{LastValid, MotionCheck};
 pub use goal::{Goal, GoalDistance};
-pub use outcome::{Path, PlanOutcome, Solution, SolveStats};
+pub use outcome::{Certification, Path, PlanOutcome, REPAIR_SOLVES, Solution, SolveStats};
 pub use planner::Planner;
 pub use registry::{
     ParamInfo, PlannerInfo, describe_all, describe_planner, ompl_version, planner_names,

@@ -147,6 +147,42 @@ pub struct SolveStats {
     pub raw_states: usize,
     /// Lattice nodes expanded (`AStarGrid`; 0 for OMPL's planners, which do not report it).
     pub expansions: u64,
+    /// What certification did to the path (queries through a scene with an edge tolerance;
+    /// [`Certification::NotAsked`] otherwise).
+    pub certification: Certification,
+    /// Sub-solves the query's edge repairs made, over all its attempts (0 without an edge
+    /// tolerance): at most [`REPAIR_SOLVES`].
+    pub repair_solves: u32,
+}
+
+/// Sub-solves the edge repairs of one certified query may make, over all its attempts and
+/// edges (the count half of the repair budget; the other half is a quarter of the query's
+/// time limit, and each sub-solve also keeps the query's
+/// [`crate::Termination::max_iterations`]).
+pub const REPAIR_SOLVES: u32 = 16;
+
+/// What edge certification did to a solve's path (see
+/// [`crate::scene::World::edge_tolerance`]): certified as planned, repaired, or given up —
+/// and when given up, whether the repair budget ran out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Certification {
+    /// Not asked: the world has no edge tolerance, or the planner returned no exact path.
+    #[default]
+    NotAsked,
+    /// Every edge of the planned path was proven free as it was.
+    Certified,
+    /// `edges` edges failed certification, were planned again on their own and spliced in;
+    /// every edge of the returned path is proven free.
+    Repaired {
+        /// Edges replaced.
+        edges: usize,
+    },
+    /// No attempt gave a path that certified or could be repaired, with repair budget left
+    /// (the outcome is [`PlanOutcome::Timeout`]).
+    Failed,
+    /// The repair budget ([`REPAIR_SOLVES`] sub-solves, a quarter of the time limit) ran out
+    /// before a path certified (the outcome is [`PlanOutcome::Timeout`]).
+    BudgetExhausted,
 }
 
 /// A solve's outcome and statistics.

@@ -9,7 +9,7 @@ use crate::config::{Objective, PlannerConfig};
 use crate::error::{MotionError, ShimStatus};
 use crate::ffi::{self, LastValid, MotionCheck, ShimFailure, SolveOptions};
 use crate::goal::Goal;
-use crate::outcome::{Path, PlanOutcome, Solution, SolveStats};
+use crate::outcome::{Certification, Path, PlanOutcome, Solution, SolveStats};
 use crate::param::ParamInfo;
 use crate::registry;
 
@@ -432,6 +432,8 @@ impl Planner {
                 state_checks: states_after - states_before,
                 motion_checks: motions_after - motions_before,
                 raw_states,
+                certification: Certification::NotAsked,
+                repair_solves: 0,
                 expansions: 0,
             },
         })

@@ -4,11 +4,12 @@
 //! attempts with the next seed when a path fails certification, certified edges, failing
 //! edges repaired.
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::scene::{Scene, SceneError, walk_edge};
 use crate::{
-    Goal, JointBounds, LastValid, MotionCheck, Path, PlanOutcome, Planner, PlannerConfig, Solution,
+    Certification, Goal, JointBounds, LastValid, MotionCheck, Path, PlanOutcome, Planner,
+    PlannerConfig, REPAIR_SOLVES, Solution,
 };
 
 /// Which collision pass checks the movers' states.
@@ -137,14 +138,91 @@ pub(crate) fn attempt_config(
     Some(cfg)
 }
 
+/// Seconds one edge-repair sub-solve may take at most (within what is left of the repair
+/// budget).
+const REPAIR_SOLVE_SECONDS: f64 = 0.2;
+
+/// What the edge repairs of one query may still spend: a count of sub-solves
+/// ([`REPAIR_SOLVES`]) and a wall-clock deadline (a quarter of the query's time limit after
+/// it began), shared by every edge and attempt; each sub-solve also keeps the query's
+/// iteration limit.
+#[derive(Debug)]
+pub(crate) struct RepairBudget {
+    /// Sub-solves left.
+    solves_left: u32,
+    /// Sub-solves made.
+    used: u32,
+    /// No sub-solve starts at or after this.
+    deadline: Instant,
+    /// Each sub-solve's iteration limit (the query's).
+    max_iterations: Option<u32>,
+}
+
+impl RepairBudget {
+    /// The budget of a query under `config` that began at `began`.
+    pub(crate) fn for_query(config: &PlannerConfig, began: Instant) -> Self {
+        Self::new(
+            REPAIR_SOLVES,
+            began + Duration::from_secs_f64(0.25 * config.time_limit),
+            config.termination.max_iterations,
+        )
+    }
+
+    /// A budget of `solves` sub-solves, none started at or after `deadline`.
+    pub(crate) fn new(solves: u32, deadline: Instant, max_iterations: Option<u32>) -> Self {
+        RepairBudget {
+            solves_left: solves,
+            used: 0,
+            deadline,
+            max_iterations,
+        }
+    }
+
+    /// The time limit of the next sub-solve, counting it as made; `None` when the budget is
+    /// spent.
+    fn take(&mut self) -> Option<f64> {
+        let left = self
+            .deadline
+            .saturating_duration_since(Instant::now())
+            .as_secs_f64();
+        if self.solves_left == 0 || left <= 0.0 {
+            return None;
+        }
+        self.solves_left -= 1;
+        self.used += 1;
+        Some(left.clamp(1e-3, REPAIR_SOLVE_SECONDS))
+    }
+
+    /// Sub-solves made so far.
+    pub(crate) fn used(&self) -> u32 {
+        self.used
+    }
+}
+
+/// What [`certify_or_repair`] made of a path.
+#[derive(Debug)]
+pub(crate) enum Repair {
+    /// Every edge certifies as it is.
+    Certified,
+    /// Failing edges (this many) replaced; the new path certifies.
+    Repaired(Path, usize),
+    /// An edge could not be repaired: no sub-path found, or none that certifies.
+    Failed,
+    /// The budget ran out before every failing edge was repaired.
+    Exhausted,
+}
+
 /// Solves a query: the movers from `start` to `goal` in the scene (start length checked here;
 /// goal states are checked by the caller). When the world has an edge tolerance, every edge of
 /// the returned path is then proven free; a path that fails (it grazes something between two
 /// checked states, or passes within the tolerance of it) has each failing edge re-planned on
-/// its own (RRTConnect, at most a quarter of the time limit or 0.2 s, which may run past the
-/// time limit) and spliced in; if that fails too the query is planned again with the next
-/// seed, up to [`CERTIFY_ATTEMPTS`] times within the time limit; if none certifies, the
-/// outcome is [`PlanOutcome::Timeout`].
+/// its own (RRTConnect, tried again with the next seed while a sub-path fails) and spliced
+/// in, within one [`RepairBudget`] for the whole query ([`REPAIR_SOLVES`] sub-solves, a
+/// quarter of the time limit, so the repairs end at most that long after the time limit);
+/// if that fails too the query is planned again with the next seed, up to
+/// [`CERTIFY_ATTEMPTS`] times within the time limit; if none certifies, the outcome is
+/// [`PlanOutcome::Timeout`] and [`SolveStats::certification`] says whether the repair budget
+/// ran out.
 pub(crate) fn solve(
     scene: &Arc<Scene>,
     movers: &Movers,
@@ -165,8 +243,10 @@ pub(crate) fn solve(
     } else {
         1
     };
+    let mut budget = RepairBudget::for_query(config, began);
     let mut goal = Some(goal);
     let mut last = None;
+    let mut exhausted = false;
     for attempt in 0..attempts {
         let Some(cfg) = attempt_config(config, attempt, began) else {
             break;
@@ -186,19 +266,31 @@ pub(crate) fn solve(
             return Ok(solution);
         };
         let Some(path) = solution.outcome.exact_path() else {
+            solution.stats.repair_solves = budget.used();
             return Ok(solution);
         };
-        let repair_budget = (0.25 * config.time_limit).min(0.2);
-        match certify_or_repair(scene, movers, path, tolerance, &cfg, repair_budget)? {
-            Some(None) => return Ok(solution),
-            Some(Some(repaired)) => {
-                solution.outcome = PlanOutcome::Exact(repaired);
+        let repair = certify_or_repair(scene, movers, path, tolerance, &cfg, &mut budget)?;
+        solution.stats.repair_solves = budget.used();
+        match repair {
+            Repair::Certified => {
+                solution.stats.certification = Certification::Certified;
                 return Ok(solution);
             }
-            None => {}
+            Repair::Repaired(repaired, edges) => {
+                solution.outcome = PlanOutcome::Exact(repaired);
+                solution.stats.certification = Certification::Repaired { edges };
+                return Ok(solution);
+            }
+            Repair::Failed => {}
+            Repair::Exhausted => exhausted = true,
         }
         tracing::debug!(attempt, "path failed certification; planning again");
         solution.outcome = PlanOutcome::Timeout;
+        solution.stats.certification = if exhausted {
+            Certification::BudgetExhausted
+        } else {
+            Certification::Failed
+        };
         last = Some(solution);
         if !retry_possible {
             break;
@@ -208,18 +300,17 @@ pub(crate) fn solve(
 }
 
 /// Certifies every edge of `path` within `tolerance`. An edge that fails is planned again on
-/// its own — RRTConnect from its start to its end within `budget` seconds, the discrete
-/// checks — and the sub-path spliced in if every one of its edges certifies.
-/// `Some(None)`: the path certifies as it is; `Some(Some(p))`: the repaired path; `None`: an
-/// edge could not be repaired.
-fn certify_or_repair(
+/// its own — RRTConnect from its start to its end, the discrete checks, each sub-solve taken
+/// from `budget` — and the sub-path spliced in once every one of its edges certifies; a
+/// sub-path that does not is planned again with the next seed while the budget lasts.
+pub(crate) fn certify_or_repair(
     scene: &Arc<Scene>,
     movers: &Movers,
     path: &Path,
     tolerance: f64,
     config: &PlannerConfig,
-    budget: f64,
-) -> Result<Option<Option<Path>>, SceneError> {
+    budget: &mut RepairBudget,
+) -> Result<Repair, SceneError> {
     let certified = |a: &[f64], b: &[f64]| movers.certified(scene, a, b, tolerance);
     let edges: Vec<(usize, bool)> = path
         .states()
@@ -228,42 +319,58 @@ fn certify_or_repair(
         .map(|(i, (a, b))| (i, certified(a, b)))
         .collect();
     if edges.iter().all(|(_, ok)| *ok) {
-        return Ok(Some(None));
+        return Ok(Repair::Certified);
     }
     let mut flat: Vec<f64> = path.state(0).to_vec();
+    let mut repaired = 0;
     for (i, ok) in edges {
         let (a, b) = (path.state(i), path.state(i + 1));
         if ok {
             flat.extend_from_slice(b);
             continue;
         }
-        let mut sub = PlannerConfig::new("RRTConnect");
-        sub.seed = config.seed ^ (0x5851_f42d_4c95_7f2d_u64.wrapping_mul(i as u64 + 1));
-        sub.time_limit = budget.max(1e-3);
-        let mut planner = planner_for(scene, movers, &sub)?;
-        planner.set_start(a)?;
-        planner.set_goal(Goal::State(b.to_vec()))?;
-        let solution = planner.solve()?;
-        let Some(p) = solution.outcome.exact_path() else {
-            return Ok(None);
+        let mut try_ = 0u64;
+        let sub_path = loop {
+            let Some(seconds) = budget.take() else {
+                return Ok(Repair::Exhausted);
+            };
+            let mut sub = PlannerConfig::new("RRTConnect");
+            sub.seed = config.seed
+                ^ (0x5851_f42d_4c95_7f2d_u64.wrapping_mul(i as u64 + 1))
+                    .wrapping_add(try_.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+            sub.time_limit = seconds;
+            sub.termination.max_iterations = budget.max_iterations;
+            try_ += 1;
+            let mut planner = planner_for(scene, movers, &sub)?;
+            planner.set_start(a)?;
+            planner.set_goal(Goal::State(b.to_vec()))?;
+            let solution = planner.solve()?;
+            match solution.outcome.exact_path() {
+                Some(p)
+                    if p.states()
+                        .zip(p.states().skip(1))
+                        .all(|(x, y)| certified(x, y)) =>
+                {
+                    break p.clone();
+                }
+                // A sub-path that grazes something: the next seed may find one that does not.
+                Some(_) => continue,
+                // No sub-path within its limits.
+                None => return Ok(Repair::Failed),
+            }
         };
-        if !p
-            .states()
-            .zip(p.states().skip(1))
-            .all(|(x, y)| certified(x, y))
-        {
-            return Ok(None);
-        }
-        for q in p.states().skip(1) {
+        for q in sub_path.states().skip(1) {
             flat.extend_from_slice(q);
         }
+        repaired += 1;
         tracing::debug!(
             edge = i,
-            states = p.len(),
+            states = sub_path.len(),
             "edge repaired for certification"
         );
     }
-    Ok(Path::from_flat(path.dim(), flat).map(Some))
+    let path = Path::from_flat(path.dim(), flat).expect("states of the path's dim");
+    Ok(Repair::Repaired(path, repaired))
 }
 
 /// A copy of a goal given by states (a region's distance function cannot be copied).
@@ -272,5 +379,70 @@ fn clone_goal(goal: &Goal) -> Option<Goal> {
         Goal::State(q) => Some(Goal::State(q.clone())),
         Goal::States(qs) => Some(Goal::States(qs.clone())),
         Goal::Region { .. } => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Geometry;
+    use nalgebra::Isometry3;
+
+    /// A Panda whose straight edge from `start` to `goal` (the first joint turned across)
+    /// sweeps the hand through a thin plate the coarse discrete check steps over.
+    fn plate_scene() -> (Arc<Scene>, Vec<f64>, Vec<f64>) {
+        let ready = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+        let mut world = crate::scene::lone_panda_world();
+        let probe = world.clone().into_scene();
+        let hand = probe.link_pose("p", &ready, "panda_hand").unwrap();
+        world
+            .add_obstacle(
+                "plate",
+                Geometry::cuboid(0.3, 0.004, 0.05),
+                Isometry3::translation(hand.translation.x, hand.translation.y, hand.translation.z),
+            )
+            .unwrap();
+        world.set_edge_resolution(1.0).unwrap();
+        let (mut start, mut goal) = (ready.to_vec(), ready.to_vec());
+        start[0] = -1.2;
+        goal[0] = 1.2;
+        (Arc::new(world.into_scene()), start, goal)
+    }
+
+    #[test]
+    fn a_spent_repair_budget_makes_no_sub_solve() {
+        let (scene, start, goal) = plate_scene();
+        let movers = Movers::one(0);
+        // The edge passes the discrete check and fails certification: it needs a repair.
+        assert_eq!(
+            movers.edge(&scene, &start, &goal, 1.0, LastValid::Wanted),
+            MotionCheck::Valid
+        );
+        assert!(!movers.certified(&scene, &start, &goal, 0.02));
+        let path = Path::from_flat(7, [start.clone(), goal.clone()].concat()).unwrap();
+        let config = PlannerConfig::new("RRTConnect");
+        let far = Instant::now() + Duration::from_secs(3600);
+        // The wall-clock half: a deadline already passed.
+        let mut late = RepairBudget::new(REPAIR_SOLVES, Instant::now(), None);
+        let out = certify_or_repair(&scene, &movers, &path, 0.02, &config, &mut late).unwrap();
+        assert!(matches!(out, Repair::Exhausted), "{out:?}");
+        assert_eq!(late.used(), 0);
+        // The count half: no sub-solve left.
+        let mut none = RepairBudget::new(0, far, None);
+        let out = certify_or_repair(&scene, &movers, &path, 0.02, &config, &mut none).unwrap();
+        assert!(matches!(out, Repair::Exhausted), "{out:?}");
+        assert_eq!(none.used(), 0);
+        // With budget left the same edge is repaired, each sub-solve counted.
+        let mut some = RepairBudget::new(REPAIR_SOLVES, far, None);
+        let out = certify_or_repair(&scene, &movers, &path, 0.02, &config, &mut some).unwrap();
+        let Repair::Repaired(p, 1) = out else {
+            panic!("{out:?}")
+        };
+        assert!((1..=REPAIR_SOLVES).contains(&some.used()));
+        assert_eq!(p.state(0), &start[..]);
+        assert_eq!(p.state(p.len() - 1), &goal[..]);
+        for (a, b) in p.states().zip(p.states().skip(1)) {
+            assert!(movers.certified(&scene, a, b, 0.02));
+        }
     }
 }

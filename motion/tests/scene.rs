@@ -586,7 +586,7 @@ fn with_an_edge_tolerance_every_planned_edge_is_certified() {
     s.set_edge_tolerance(Some(0.02)).unwrap();
     let scene = Arc::new(s.into_scene());
     let (start, goal) = (with_q1(-1.2), with_q1(1.2));
-    let mut solved = 0;
+    let (mut solved, mut repaired) = (0, 0);
     for seed in 0..10 {
         let mut config = PlannerConfig::new("RRTConnect");
         config.seed = seed;
@@ -596,6 +596,16 @@ fn with_an_edge_tolerance_every_planned_edge_is_certified() {
             continue;
         };
         solved += 1;
+        match solution.stats.certification {
+            motion::Certification::Repaired { edges } => {
+                assert!(edges >= 1);
+                assert!(solution.stats.repair_solves >= 1);
+                repaired += 1;
+            }
+            motion::Certification::Certified => {}
+            other => panic!("an exact path with certification {other:?}"),
+        }
+        assert!(solution.stats.repair_solves <= motion::REPAIR_SOLVES);
         assert_eq!(path.state(0), &start);
         assert_eq!(path.state(path.len() - 1), &goal);
         for (a, b) in path.states().zip(path.states().skip(1)) {
@@ -610,6 +620,63 @@ fn with_an_edge_tolerance_every_planned_edge_is_certified() {
         }
     }
     assert!(solved >= 8, "{solved} of 10 seeds solved");
+    // The repair branch ran: the plates are thinner than the resolution's step.
+    assert!(repaired >= 1, "{repaired} of {solved} paths repaired");
+}
+
+#[test]
+fn a_repair_that_cannot_succeed_stops_at_its_sub_solve_budget() {
+    // The goal leaves the hand 1e-7 m from a sphere: free under the discrete checks, so the
+    // planner reaches it, but no edge ending there can be proven free (a stretch is halved at
+    // most 10 times), so every repair's sub-path fails certification. With a time limit far
+    // longer than the test runs, only the repair budget's count can end the repairs: the query
+    // must stop after exactly REPAIR_SOLVES sub-solves and say the budget ran out.
+    let goal = with_q1(1.2);
+    let hand = panda_scene()
+        .link_pose("panda", &goal, "panda_hand")
+        .unwrap();
+    let centre = Isometry3::translation(
+        hand.translation.x,
+        hand.translation.y,
+        hand.translation.z + 0.3,
+    );
+    let at = |radius: f64| {
+        let mut w = panda_world();
+        w.add_obstacle("ball", Geometry::Sphere { radius }, centre)
+            .unwrap();
+        w
+    };
+    // A sphere's distance to the arm falls one for one with its radius (same centre).
+    let gap = panda_scene_of(at(0.05))
+        .distance("panda", &goal)
+        .unwrap()
+        .expect("the ball is the only obstacle")
+        .distance;
+    let radius = 0.05 + gap - 1e-7;
+    let left = panda_scene_of(at(radius))
+        .distance("panda", &goal)
+        .unwrap()
+        .unwrap()
+        .distance;
+    assert!(left > 0.0 && left < 1e-6, "gap {left}");
+    let mut w = at(radius);
+    w.set_edge_tolerance(Some(0.02)).unwrap();
+    let scene = Arc::new(w.into_scene());
+    assert!(scene.is_valid("panda", &goal).unwrap());
+    let mut config = PlannerConfig::new("RRTConnect");
+    config.seed = 5;
+    config.time_limit = 1000.0;
+    let solution = plan_joint_motion(&scene, "panda", &with_q1(-1.2), &goal, &config).unwrap();
+    assert_eq!(solution.outcome, motion::PlanOutcome::Timeout);
+    assert_eq!(
+        solution.stats.certification,
+        motion::Certification::BudgetExhausted
+    );
+    assert_eq!(solution.stats.repair_solves, motion::REPAIR_SOLVES);
+}
+
+fn panda_scene_of(w: World) -> Scene {
+    w.into_scene()
 }
 
 /// A tetrahedron's surface as a triangle mesh.

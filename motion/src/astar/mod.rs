@@ -87,7 +87,7 @@ use crate::config::PlannerConfig;
 use crate::error::MotionError;
 use crate::ffi::MotionCheck;
 use crate::goal::GoalDistance;
-use crate::outcome::{Path, PlanOutcome, Solution, SolveStats};
+use crate::outcome::{Certification, Path, PlanOutcome, Solution, SolveStats};
 use crate::param::ParamInfo;
 
 /// The planner's name in configurations.
@@ -401,6 +401,8 @@ impl Lattice {
                 state_checks: checker.state_checks,
                 motion_checks: checker.motion_checks,
                 raw_states,
+                certification: Certification::NotAsked,
+                repair_solves: 0,
                 expansions,
             },
         })
