@@ -15,11 +15,20 @@
 //!   consecutive samples no joint faster than its URDF velocity × (1 + 1e-6) (`velocity`;
 //!   joints whose URDF gives no velocity are not checked).
 //! - **Collisions.** At t = 0, dt, 2 dt, ... up to the makespan, at every motion's start and
-//!   end, every sample and every grasp event (before and after it), subdivided so that no
-//!   joint moves more than the world's edge resolution between two checked instants: all
-//!   robots posed together ([`Scene::is_valid_together`]), objects where they rest or where
-//!   their holder's hand puts them, under the scene's own rules (its allowed pairs, its safety
-//!   margin); the colliding bodies are named by [`Scene::colliding_pairs`] (`collision`).
+//!   end, every sample and every grasp event (before and after it): all robots posed together
+//!   ([`Scene::is_valid_together`]), objects where they rest or where their holder's hand puts
+//!   them, under the scene's own rules (its allowed pairs, its safety margin); the colliding
+//!   bodies are named by [`Scene::colliding_pairs`] (`collision`). Between the instants:
+//!   every stretch between two breakpoints of the plan (samples, motion ends, grasp events,
+//!   touch windows, base and object moves), on which all arms move at once on one straight
+//!   line of their composite joint space, is certified free at the world's edge tolerance
+//!   ([`World::edge_tolerance`], [`DEFAULT_EDGE_TOLERANCE`] where it sets none) by
+//!   [`Scene::check_motion_together_certified`]: every configuration of the stretch, not
+//!   samples. A stretch that is not proven free is subdivided so that no joint moves more
+//!   than the world's edge resolution between two checked instants, to name the colliding
+//!   bodies; when that finds no collision, the stretch is a `collision` of its own (a body
+//!   passes through another between two instants, or within about a thousandth of the
+//!   tolerance of it), at the time where the proof stopped, naming the closest bodies there.
 //!   Allowed besides: a gripper closing on its object — the object and the arm's touch links
 //!   ([`World::touch_links`] of its tip link) during the arm's `pick` or `handover` motion
 //!   for that object and the wait until it attaches it, and from its release of the object to
@@ -54,6 +63,10 @@ use crate::scenario::{EventAction, Scenario, ScenarioError};
 
 /// Default time step of the replay (seconds).
 pub const DEFAULT_DT: f64 = 0.005;
+
+/// The edge tolerance (metres) the replay certifies its edges at when the scenario's scene
+/// sets none ([`World::edge_tolerance`]).
+pub const DEFAULT_EDGE_TOLERANCE: f64 = 0.01;
 
 /// Times that must agree (a trajectory's ends, a handover's two events), seconds.
 const TIME_TOL: f64 = 1e-9;
@@ -170,6 +183,11 @@ pub struct Report {
     pub makespan: f64,
     /// Instants checked for collisions.
     pub instants: usize,
+    /// Edges certified at the edge tolerance: stretches between two breakpoints of the plan
+    /// (samples, events) on which some arm moves, all arms at once.
+    pub edges: usize,
+    /// The edge tolerance the edges were certified at (m).
+    pub tolerance: f64,
     /// The time step (s).
     pub dt: f64,
 }
@@ -684,13 +702,17 @@ pub fn validate(
         variants: HashMap::new(),
         colliding: false,
         checked: 0,
+        edges: 0,
         violations: Vec::new(),
     };
     let resolution = world.edge_resolution();
+    let tolerance = world.edge_tolerance().unwrap_or(DEFAULT_EDGE_TOLERANCE);
+    let breaks = breakpoints(plan, &events, &touches, &base_moves, &object_moves);
+    let mut edge: Option<Edge> = None;
     let mut prev: Option<(f64, Vec<Vec<f64>>)> = None;
     let mut q: Vec<Vec<f64>> = vec![Vec::new(); arms.len()];
     let mut next_event = 0;
-    for &t in &instants {
+    for (k, &t) in instants.iter().enumerate() {
         for (r, tl) in timelines.iter().enumerate() {
             tl.at(t, &mut q[r]);
         }
@@ -699,6 +721,9 @@ pub fn validate(
             next_move += 1;
             // The arms stood still while the bases moved: no subdivision across the move.
             prev = None;
+            if let Some(e) = edge.take() {
+                replay.close_edge(e);
+            }
         }
         while next_object_move < object_moves.len()
             && object_moves[next_object_move].0 <= t + TIME_TOL
@@ -713,7 +738,11 @@ pub fn validate(
                 .zip(&q)
                 .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (y - x).abs()))
                 .fold(0.0, f64::max);
-            if moved > resolution {
+            // A step within a certified edge is proven free between its instants.
+            let proven = edge
+                .as_ref()
+                .is_some_and(|e| e.certified && *t0 >= e.t0 - TIME_TOL && t <= e.t1 + TIME_TOL);
+            if moved > resolution && !proven {
                 let n = ((moved / resolution).ceil() as usize).min(MAX_SUBDIVISION);
                 let mut qs = vec![Vec::new(); arms.len()];
                 for s in 1..n {
@@ -724,6 +753,11 @@ pub fn validate(
                     replay.check(ts, &qs, &touches)?;
                 }
             }
+        }
+        // The edge ending here: when it could not be proven free and no collision was found
+        // on it, that is the violation.
+        if let Some(e) = edge.take_if(|e| t >= e.t1 - TIME_TOL) {
+            replay.close_edge(e);
         }
         let due = events[next_event..]
             .iter()
@@ -739,7 +773,30 @@ pub fn validate(
             replay.checked -= 1;
         }
         replay.check(t, &q, &touches)?;
+        // The next edge: from here (grasps applied) to the next breakpoint, every arm on one
+        // straight joint-space line, certified at the edge tolerance.
+        if edge.is_none()
+            && let Some(&t1) = instants.get(k + 1)
+        {
+            let t1 = breaks
+                .iter()
+                .copied()
+                .find(|&b| b > t + TIME_TOL)
+                .map_or(instants[instants.len() - 1], |b| b.max(t1));
+            let q1: Vec<Vec<f64>> = timelines
+                .iter()
+                .map(|tl| {
+                    let mut v = Vec::new();
+                    tl.at(t1, &mut v);
+                    v
+                })
+                .collect();
+            edge = Some(replay.certify(t, t1, &q, &q1, &touches, tolerance)?);
+        }
         prev = Some((t, q.clone()));
+    }
+    if let Some(e) = edge.take() {
+        replay.close_edge(e);
     }
     replay.end(scenario, plan)?;
 
@@ -752,6 +809,8 @@ pub fn validate(
         grasp_events: plan.grasp_events.len(),
         makespan: plan.makespan,
         instants: replay.checked,
+        edges: replay.edges,
+        tolerance,
         dt: options.dt,
     })
 }
@@ -1079,6 +1138,51 @@ fn instants(plan: &PlanFile, events: &[Event], dt: f64) -> Result<Vec<f64>, Vali
     Ok(times)
 }
 
+/// The times at which some arm's joint-space line may bend or the rules change: every
+/// sample, every motion's start and end, grasp events, touch windows' ends, base and object
+/// moves. Between two consecutive ones every arm moves on a straight joint-space line at a
+/// constant rate (or rests), so all arms together move on one straight line of their
+/// composite space: one edge to certify. Sorted, without duplicates.
+fn breakpoints(
+    plan: &PlanFile,
+    events: &[Event],
+    touches: &[Touch],
+    base_moves: &[(f64, BaseSet)],
+    object_moves: &[(f64, usize, Isometry3<f64>)],
+) -> Vec<f64> {
+    let mut times: Vec<f64> = Vec::new();
+    for m in &plan.motions {
+        times.push(m.start);
+        times.push(m.start + m.duration);
+        times.extend(m.trajectory.iter().map(|s| s.t));
+    }
+    times.extend(events.iter().map(|e| e.t));
+    times.extend(touches.iter().flat_map(|w| [w.from, w.to]));
+    times.extend(base_moves.iter().map(|m| m.0));
+    times.extend(object_moves.iter().map(|m| m.0));
+    times.retain(|t| t.is_finite());
+    times.sort_by(f64::total_cmp);
+    times.dedup_by(|b, a| *b - *a <= TIME_TOL);
+    times
+}
+
+/// One certified edge of the replay: every arm from its joints at `t0` to those at `t1` on
+/// one straight line of the arms' composite joint space.
+#[derive(Debug)]
+struct Edge {
+    t0: f64,
+    t1: f64,
+    /// Proven free at the edge tolerance (or no arm moves).
+    certified: bool,
+    /// Where the proof stopped (the edge parameter in [0, 1]) when it was not proven.
+    last_valid: f64,
+    /// The arms' joints there.
+    q_stop: Vec<Vec<f64>>,
+    tolerance: f64,
+    /// How many violations the replay had found before the edge.
+    found_before: usize,
+}
+
 /// Robots' new base poses at a base move: (robot index, pose).
 type BaseSet = Vec<(usize, Isometry3<f64>)>;
 
@@ -1101,6 +1205,8 @@ struct Replay<'a> {
     variants: HashMap<Vec<(usize, usize)>, (Scene, u64)>,
     colliding: bool,
     checked: usize,
+    /// Edges certified.
+    edges: usize,
     violations: Vec<Violation>,
 }
 
@@ -1111,30 +1217,10 @@ impl Replay<'_> {
         for (a, qa) in self.arms.iter().zip(q) {
             self.state.set_configuration(&self.world, a.id, qa)?;
         }
-        let mut key: Vec<(usize, usize)> = touches
-            .iter()
-            .filter(|w| w.from - TIME_TOL <= t && t <= w.to + TIME_TOL)
-            .map(|w| (w.arm, w.object))
-            .collect();
-        key.sort_unstable();
-        key.dedup();
-        if !self.variants.contains_key(&key) {
-            let mut w = (*self.world).clone();
-            for &(r, o) in &key {
-                let object = Body::Object(self.objects[o].to_owned());
-                for l in &self.arms[r].touch {
-                    w.allow_collision(&object, &Body::link(self.arms[r].id, l))?;
-                }
-            }
-            let scene = Scene::new(Arc::new(w), self.state.clone())?;
-            self.variants.insert(key.clone(), (scene, self.version));
-        }
-        let (scene, synced) = self.variants.get_mut(&key).expect("just made");
-        if *synced != self.version {
-            scene.set_state(self.state.clone())?;
-            *synced = self.version;
-        }
-        let ids: Vec<&str> = self.arms.iter().map(|a| a.id).collect();
+        let arms = self.arms;
+        let state = self.state.clone();
+        let scene = self.scene_at(t, touches)?;
+        let ids: Vec<&str> = arms.iter().map(|a| a.id).collect();
         let qs: Vec<&[f64]> = q.iter().map(Vec::as_slice).collect();
         if scene.is_valid_together(&ids, &qs)? {
             self.colliding = false;
@@ -1142,7 +1228,7 @@ impl Replay<'_> {
         }
         // Name the bodies, every robot where it is now (a failure from the joint limits alone
         // leaves no pair: those are checked on the samples, with their tolerance).
-        scene.set_state(self.state.clone())?;
+        scene.set_state(state)?;
         let mut pairs = BTreeSet::new();
         for (id, qa) in ids.iter().zip(&qs) {
             for (a, b) in scene.colliding_pairs(id, qa)? {
@@ -1178,6 +1264,151 @@ impl Replay<'_> {
         }
         self.colliding = true;
         Ok(())
+    }
+
+    /// The scene of a world that allows the touches open at `t`, its objects synced with the
+    /// replay's state.
+    fn scene_at(&mut self, t: f64, touches: &[Touch]) -> Result<&mut Scene, ValidateError> {
+        let mut key: Vec<(usize, usize)> = touches
+            .iter()
+            .filter(|w| w.from - TIME_TOL <= t && t <= w.to + TIME_TOL)
+            .map(|w| (w.arm, w.object))
+            .collect();
+        key.sort_unstable();
+        key.dedup();
+        if !self.variants.contains_key(&key) {
+            let mut w = (*self.world).clone();
+            for &(r, o) in &key {
+                let object = Body::Object(self.objects[o].to_owned());
+                for l in &self.arms[r].touch {
+                    w.allow_collision(&object, &Body::link(self.arms[r].id, l))?;
+                }
+            }
+            let scene = Scene::new(Arc::new(w), self.state.clone())?;
+            self.variants.insert(key.clone(), (scene, self.version));
+        }
+        let (scene, synced) = self.variants.get_mut(&key).expect("just made");
+        if *synced != self.version {
+            scene.set_state(self.state.clone())?;
+            *synced = self.version;
+        }
+        Ok(scene)
+    }
+
+    /// Certifies the edge from `q0` at `t0` to `q1` at `t1` (every arm moving on one straight
+    /// line of the composite joint space, the grasps as they are after `t0`) with the scene's
+    /// certified group check ([`Scene::check_motion_together_certified`]) at `tolerance`. The
+    /// ends are first put within the joint limits (a sample may lie up to the limits'
+    /// tolerance outside them; that is reported on the samples).
+    fn certify(
+        &mut self,
+        t0: f64,
+        t1: f64,
+        q0: &[Vec<f64>],
+        q1: &[Vec<f64>],
+        touches: &[Touch],
+        tolerance: f64,
+    ) -> Result<Edge, ValidateError> {
+        let mut edge = Edge {
+            t0,
+            t1,
+            certified: true,
+            last_valid: 1.0,
+            q_stop: Vec::new(),
+            tolerance,
+            found_before: self.violations.len(),
+        };
+        if q0 == q1 {
+            // Nothing moves: the instants' checks see every configuration of the edge.
+            return Ok(edge);
+        }
+        let arms = self.arms;
+        let clamp = |qs: &[Vec<f64>]| -> Vec<f64> {
+            qs.iter()
+                .zip(arms)
+                .flat_map(|(q, a)| {
+                    q.iter()
+                        .zip(&a.limits)
+                        .map(|(v, l)| v.max(l.lower).min(l.upper))
+                })
+                .collect()
+        };
+        let (a, b) = (clamp(q0), clamp(q1));
+        let scene = self.scene_at(0.5 * (t0 + t1), touches)?;
+        let ids: Vec<&str> = arms.iter().map(|a| a.id).collect();
+        if let motion::MotionCheck::Invalid { last_valid } =
+            scene.check_motion_together_certified(&ids, &a, &b, tolerance)?
+        {
+            edge.certified = false;
+            edge.last_valid = last_valid;
+            edge.q_stop = q0
+                .iter()
+                .zip(q1)
+                .map(|(x, y)| {
+                    x.iter()
+                        .zip(y)
+                        .map(|(u, v)| u + last_valid * (v - u))
+                        .collect()
+                })
+                .collect();
+        }
+        self.edges += 1;
+        Ok(edge)
+    }
+
+    /// Ends an edge: one that was not proven free, and on which no collision was found at an
+    /// instant, is a violation of its own at the time where the proof stopped, naming the
+    /// closest bodies there.
+    fn close_edge(&mut self, e: Edge) {
+        if e.certified
+            || self.violations[e.found_before..]
+                .iter()
+                .any(|v| v.kind == ViolationKind::Collision)
+        {
+            return;
+        }
+        let t = e.t0 + e.last_valid * (e.t1 - e.t0);
+        let mut state = self.state.clone();
+        let posed = self
+            .arms
+            .iter()
+            .zip(&e.q_stop)
+            .all(|(a, q)| state.set_configuration(&self.world, a.id, q).is_ok());
+        let mut closest: Option<motion::scene::Proximity> = None;
+        if posed && let Ok(scene) = Scene::new(Arc::clone(&self.world), state) {
+            for (a, q) in self.arms.iter().zip(&e.q_stop) {
+                if let Ok(Some(p)) = scene.distance(a.id, q)
+                    && closest.as_ref().is_none_or(|c| p.distance < c.distance)
+                {
+                    closest = Some(p);
+                }
+            }
+        }
+        let (near, bodies) = match &closest {
+            Some(p) => (
+                format!(
+                    "; closest there: {} and {}, {:.2e} m apart",
+                    p.body, p.other, p.distance
+                ),
+                vec![p.body.to_string(), p.other.to_string()],
+            ),
+            None => (
+                String::new(),
+                self.arms.iter().map(|a| a.id.to_owned()).collect(),
+            ),
+        };
+        self.violations.push(Violation {
+            t,
+            kind: ViolationKind::Collision,
+            what: format!(
+                "the arms' motion from t={:.4} s to t={:.4} s is not proven collision-free at \
+                 the edge tolerance {} m: the proof stops at t={t:.4} s (a body passes through \
+                 another between two checked instants, or within about a thousandth of the \
+                 tolerance of it){near}",
+                e.t0, e.t1, e.tolerance
+            ),
+            bodies,
+        });
     }
 
     /// Moves robots' bases (a mobile base driving between tasks).

@@ -822,3 +822,106 @@ fn a_grasp_named_after_a_scenario_grasp_must_be_that_grasp() {
     );
     assert_eq!(data["violations"].as_array().unwrap().len(), 1, "{data}");
 }
+
+/// Both thin arms of tests/data/thin_arms.toml turning together from +0.25 to -0.35 rad at
+/// 20 rad/s, sampled every 5 ms (0.1 rad): their links lie on opposite sides of the x axis at
+/// every sample and swap sides between the samples at ±0.05 rad, passing through each other at
+/// 0 rad, which is no sample.
+fn crossing_plan() -> PlanFile {
+    let samples: Vec<Sample> = (0..=6)
+        .map(|k| Sample {
+            t: 0.005 * k as f64,
+            q: vec![0.25 - 0.1 * k as f64],
+        })
+        .collect();
+    let motion = |arm: &str| MotionEntry {
+        arm: arm.into(),
+        task: 0,
+        kind: MotionKindJson::Transit,
+        object: None,
+        start: 0.0,
+        duration: 0.03,
+        trajectory: samples.clone(),
+    };
+    PlanFile {
+        scenario: "thin_arms".into(),
+        seed: 0,
+        planner: "by hand".into(),
+        robots: ["left", "right"]
+            .into_iter()
+            .map(|id| RobotEntry {
+                id: id.into(),
+                joints: vec!["joint_1".into()],
+            })
+            .collect(),
+        tasks: Vec::new(),
+        motions: vec![motion("left"), motion("right")],
+        grasp_events: Vec::new(),
+        base_moves: Vec::new(),
+        object_moves: Vec::new(),
+        makespan: 0.03,
+        planning_time_s: 0.0,
+        stages: Stages::default(),
+    }
+}
+
+#[test]
+fn arms_passing_through_each_other_between_two_samples_are_caught_by_certification() {
+    const THIN: &str = "tests/data/thin_arms.toml";
+    let scenario = Scenario::load(repo(THIN)).unwrap();
+    let scene = scenario.build_scene().unwrap();
+    let plan = crossing_plan();
+    let ids = ["left", "right"];
+    let at = |q: f64| [q, q];
+    // The oracle, from the scene's plain queries: the arms collide at 0 rad (both links on the
+    // x axis, overlapping by 0.15 m) ...
+    assert!(!scene.is_valid_together(&ids, &[&[0.0], &[0.0]]).unwrap());
+    // ... and a discrete check misses it: every sample is free, and so is every edge between
+    // two samples checked at the scene's resolution (what the validator did before it
+    // certified edges) and at the 5 ms instants.
+    for w in plan.motions[0].trajectory.windows(2) {
+        let (a, b) = (at(w[0].q[0]), at(w[1].q[0]));
+        assert!(scene.is_valid_together(&ids, &[&a[..1], &a[1..]]).unwrap());
+        assert_eq!(
+            scene
+                .check_motion_together(&ids, &a, &b, scene.world().edge_resolution())
+                .unwrap(),
+            motion::MotionCheck::Valid,
+            "{a:?} -> {b:?}"
+        );
+    }
+    // The validator certifies the edges at the scene's tolerance and finds the crossing
+    // between the samples at 0.010 s (+0.05 rad) and 0.015 s (-0.05 rad).
+    let path = temp_file(
+        "crossing.json",
+        &serde_json::to_string_pretty(&plan).unwrap(),
+    );
+    let o = relay(&["validate", THIN, path.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    let line: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let data = &line["data"];
+    assert_eq!(data["tolerance"], 0.01, "{data}");
+    assert!(data["edges"].as_u64().unwrap() >= 1, "{data}");
+    let v = first(data);
+    assert_eq!(v["kind"], "collision", "{v}");
+    let t = v["t"].as_f64().unwrap();
+    assert!(0.010 < t && t < 0.015, "t={t}: {v}");
+    let names = bodies(v);
+    assert!(
+        names.iter().any(|b| b.starts_with("left/"))
+            && names.iter().any(|b| b.starts_with("right/")),
+        "{names:?}"
+    );
+    // The left arm turning the other way (away from the right one, which rests) at the same
+    // speed is valid: its edges are certified.
+    let mut apart = plan.clone();
+    apart.motions.truncate(1);
+    for s in &mut apart.motions[0].trajectory {
+        s.q[0] = 0.5 - s.q[0];
+    }
+    let path = temp_file("apart.json", &serde_json::to_string_pretty(&apart).unwrap());
+    let o = relay(&["validate", THIN, path.to_str().unwrap(), "--json"]);
+    let line: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(o.status.code(), Some(0), "{line}{}", stderr(&o));
+    assert!(line["data"]["edges"].as_u64().unwrap() >= 1, "{line}");
+}

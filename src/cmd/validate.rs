@@ -25,12 +25,14 @@ pub struct ValidateArgs {
     pub scenario: PathBuf,
     /// The plan file (JSON, as `relay plan` writes it).
     pub plan: PathBuf,
-    /// Time step of the replay (seconds); finer where a joint would move more than the
-    /// scenario's edge resolution between two instants.
+    /// Time step of the replay (seconds); between the instants every stretch is certified
+    /// at the scene's edge tolerance (finer steps, at the edge resolution, where one is not
+    /// proven free).
     #[arg(long, default_value_t = DEFAULT_DT)]
     pub dt: f64,
     /// Print one JSON line: `{"type":"validation","data":{"valid","violations":[{"t","kind",
-    /// "what","bodies"}],"instants","makespan","motions","grasp_events","dt"}}`; kinds:
+    /// "what","bodies"}],"instants","edges","tolerance","makespan","motions","grasp_events",
+    /// "dt"}}` (`edges`: stretches certified, at `tolerance` metres); kinds:
     /// timing, overlap, jump, joint_limit, velocity, collision, grasp, goal.
     #[arg(long)]
     pub json: bool,
@@ -52,6 +54,8 @@ pub fn run(args: &ValidateArgs) -> CmdResult {
             "valid": report.is_valid(),
             "violations": report.violations,
             "instants": report.instants,
+            "edges": report.edges,
+            "tolerance": report.tolerance,
             "makespan": report.makespan,
             "motions": report.motions,
             "grasp_events": report.grasp_events,
