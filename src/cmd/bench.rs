@@ -307,6 +307,7 @@ fn multi(args: &MotionBenchArgs, arms: usize) -> CmdResult {
 }
 
 fn motion(args: &MotionBenchArgs) -> CmdResult {
+    super::numbers::check_seconds("--time-limit", args.time_limit)?;
     if let Some(arms) = args.arms {
         return multi(args, usize::from(arms));
     }

@@ -21,15 +21,15 @@ use crate::exit::CmdResult;
 #[derive(Debug, Args)]
 pub struct GroceryBenchArgs {
     /// Problems per change kind and item count.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub problems: usize,
     /// Item counts, comma separated.
-    #[arg(long, default_value = "5,11,21", value_delimiter = ',')]
+    #[arg(long, default_value = "5,11,21", value_delimiter = ',', value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub objects: Vec<usize>,
     /// Change kinds, comma separated (none, object, base, both).
     #[arg(long, default_value = "object,base,both", value_delimiter = ',')]
     pub changes: Vec<String>,
-    /// First seed.
+    /// First seed; problem k is generated with seed + k (wrapping round at 2^64).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// The cell.
@@ -84,8 +84,12 @@ pub fn run_bench(args: &GroceryBenchArgs) -> CmdResult {
             None => bail!("--changes {c}: not one of none, object, base, both"),
         }
     }
-    if args.problems == 0 || args.objects.contains(&0) {
-        bail!("--problems and --objects must be at least 1");
+    // Also checked by clap; kept for callers that build the arguments themselves.
+    if args.problems == 0 {
+        bail!("--problems: must be at least 1");
+    }
+    if args.objects.contains(&0) {
+        bail!("--objects: every item count must be at least 1");
     }
     let template = Scenario::load(&args.template)?;
     let mut out = std::io::stdout().lock();
@@ -101,7 +105,7 @@ pub fn run_bench(args: &GroceryBenchArgs) -> CmdResult {
             );
             for k in 0..args.problems {
                 bar.inc(1);
-                let seed = args.seed + k as u64;
+                let seed = args.seed.wrapping_add(k as u64);
                 let path = super::generate::generate_into(&template, n, change, seed, &args.dir)?;
                 let scenario = Scenario::load(&path)?;
                 let options = RunOptions::from_scenario(&scenario);

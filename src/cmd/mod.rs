@@ -6,6 +6,7 @@ pub mod generate;
 pub mod joints;
 pub mod meetpoint;
 pub mod motion;
+pub mod numbers;
 pub mod pddl;
 pub mod plan;
 pub mod plan_svg;

@@ -84,6 +84,7 @@ fn pairs_text(scene: &Scene, robot: &str, q: &[f64]) -> String {
 
 /// Runs `relay motion`.
 pub fn run(args: &MotionArgs) -> CmdResult {
+    super::numbers::check_seconds("--time-limit", args.time_limit)?;
     // The timing options are checked before anything is planned (not only when a path is
     // found).
     if !(args.acceleration.is_finite() && args.acceleration > 0.0) {
@@ -109,6 +110,13 @@ pub fn run(args: &MotionArgs) -> CmdResult {
         && !(v.is_finite() && v > 0.0)
     {
         bail!("--default-velocity: must be a positive number, not {v}");
+    }
+    for (flag, q) in [("--to", &args.to), ("--from", &args.from)] {
+        if let Some(q) = q
+            && let Some(j) = q.iter().position(|v| !v.is_finite())
+        {
+            bail!("{flag}: value {j} is {}, not a finite joint value", q[j]);
+        }
     }
     let scenario = Scenario::load(&args.scenario)?;
     let file = args.scenario.display();

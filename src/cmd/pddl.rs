@@ -43,6 +43,7 @@ pub struct PddlCmdArgs {
 
 /// Runs `relay pddl`.
 pub fn run(args: &PddlCmdArgs) -> CmdResult {
+    super::numbers::check_seconds("--time-limit", args.time_limit)?;
     let mut p = PddlArgs::new(&args.domain, &args.problem);
     p.search = args.search.clone();
     p.heuristic = args.heuristic.clone();

@@ -46,6 +46,7 @@ pub struct PlanArgs {
 
 /// Runs `relay plan`.
 pub fn run(args: &PlanArgs) -> CmdResult {
+    super::numbers::check_seconds("--time-limit", args.time_limit)?;
     let scenario = Scenario::load(&args.scenario)?;
     let mut options = PlanOptions::from_scenario(&scenario);
     if let Some(p) = &args.planner

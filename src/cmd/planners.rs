@@ -15,7 +15,7 @@ pub struct PlannersArgs {
     pub name: Option<String>,
     /// Dimension of the joint space the planners are constructed over (some defaults depend
     /// on it; at least 1).
-    #[arg(long, default_value_t = 7, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    #[arg(long, default_value_t = 7, value_parser = super::numbers::dimension)]
     pub dim: usize,
     /// One JSON object per line: `{"type":"planner","data":{"name":..,"params":[{"name","default","range"}]}}`,
     /// then `{"type":"unsupported_planner","data":{"name","reason"}}` lines.
