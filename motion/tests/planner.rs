@@ -449,7 +449,9 @@ fn same_seed_same_path_different_seed_different_path() {
 #[test]
 fn every_planner_is_constructible_and_solves_an_easy_problem() {
     let names = motion::planner_names();
-    assert!(names.len() >= 39, "{names:?}");
+    // The README's count: 39 of OMPL 1.5.2's geometric planners, plus AStarGrid.
+    assert_eq!(names.len(), 40, "{names:?}");
+    assert_eq!(names.iter().filter(|n| *n == "AStarGrid").count(), 1);
     let mut nondeterministic = Vec::new();
     for name in &names {
         let a = run(name, 5);
