@@ -143,8 +143,9 @@ pub(crate) fn attempt_config(
 const REPAIR_SOLVE_SECONDS: f64 = 0.2;
 
 /// What the edge repairs of one query may still spend: a count of sub-solves
-/// ([`REPAIR_SOLVES`]) and a wall-clock deadline (a quarter of the query's time limit after
-/// it began), shared by every edge and attempt; each sub-solve also keeps the query's
+/// ([`REPAIR_SOLVES`]) and wall-clock seconds (a quarter of the query's time limit, counted
+/// over the sub-solves themselves, so repairs after a planner that used its whole time limit
+/// still get them), shared by every edge and attempt; each sub-solve also keeps the query's
 /// iteration limit.
 #[derive(Debug)]
 pub(crate) struct RepairBudget {
@@ -152,28 +153,28 @@ pub(crate) struct RepairBudget {
     solves_left: u32,
     /// Sub-solves made.
     used: u32,
-    /// No sub-solve starts at or after this.
-    deadline: Instant,
+    /// Seconds of sub-solving left.
+    seconds_left: f64,
     /// Each sub-solve's iteration limit (the query's).
     max_iterations: Option<u32>,
 }
 
 impl RepairBudget {
-    /// The budget of a query under `config` that began at `began`.
-    pub(crate) fn for_query(config: &PlannerConfig, began: Instant) -> Self {
+    /// The budget of a query under `config`.
+    pub(crate) fn for_query(config: &PlannerConfig) -> Self {
         Self::new(
             REPAIR_SOLVES,
-            began + Duration::from_secs_f64(0.25 * config.time_limit),
+            0.25 * config.time_limit,
             config.termination.max_iterations,
         )
     }
 
-    /// A budget of `solves` sub-solves, none started at or after `deadline`.
-    pub(crate) fn new(solves: u32, deadline: Instant, max_iterations: Option<u32>) -> Self {
+    /// A budget of `solves` sub-solves taking `seconds` together.
+    pub(crate) fn new(solves: u32, seconds: f64, max_iterations: Option<u32>) -> Self {
         RepairBudget {
             solves_left: solves,
             used: 0,
-            deadline,
+            seconds_left: seconds,
             max_iterations,
         }
     }
@@ -181,16 +182,17 @@ impl RepairBudget {
     /// The time limit of the next sub-solve, counting it as made; `None` when the budget is
     /// spent.
     fn take(&mut self) -> Option<f64> {
-        let left = self
-            .deadline
-            .saturating_duration_since(Instant::now())
-            .as_secs_f64();
-        if self.solves_left == 0 || left <= 0.0 {
+        if self.solves_left == 0 || self.seconds_left.is_nan() || self.seconds_left <= 0.0 {
             return None;
         }
         self.solves_left -= 1;
         self.used += 1;
-        Some(left.clamp(1e-3, REPAIR_SOLVE_SECONDS))
+        Some(self.seconds_left.clamp(1e-3, REPAIR_SOLVE_SECONDS))
+    }
+
+    /// Charges a sub-solve's wall-clock time.
+    fn spend(&mut self, spent: Duration) {
+        self.seconds_left -= spent.as_secs_f64();
     }
 
     /// Sub-solves made so far.
@@ -217,8 +219,9 @@ pub(crate) enum Repair {
 /// the returned path is then proven free; a path that fails (it grazes something between two
 /// checked states, or passes within the tolerance of it) has each failing edge re-planned on
 /// its own (RRTConnect, tried again with the next seed while a sub-path fails) and spliced
-/// in, within one [`RepairBudget`] for the whole query ([`REPAIR_SOLVES`] sub-solves, a
-/// quarter of the time limit, so the repairs end at most that long after the time limit);
+/// in, within one [`RepairBudget`] for the whole query ([`REPAIR_SOLVES`] sub-solves taking
+/// a quarter of the time limit together, so a query ends about that long after its time limit
+/// at most);
 /// if that fails too the query is planned again with the next seed, up to
 /// [`CERTIFY_ATTEMPTS`] times within the time limit; if none certifies, the outcome is
 /// [`PlanOutcome::Timeout`] and [`SolveStats::certification`] says whether the repair budget
@@ -243,7 +246,7 @@ pub(crate) fn solve(
     } else {
         1
     };
-    let mut budget = RepairBudget::for_query(config, began);
+    let mut budget = RepairBudget::for_query(config);
     let mut goal = Some(goal);
     let mut last = None;
     let mut exhausted = false;
@@ -341,10 +344,13 @@ pub(crate) fn certify_or_repair(
             sub.time_limit = seconds;
             sub.termination.max_iterations = budget.max_iterations;
             try_ += 1;
+            let began = Instant::now();
             let mut planner = planner_for(scene, movers, &sub)?;
             planner.set_start(a)?;
             planner.set_goal(Goal::State(b.to_vec()))?;
-            let solution = planner.solve()?;
+            let solution = planner.solve();
+            budget.spend(began.elapsed());
+            let solution = solution?;
             match solution.outcome.exact_path() {
                 Some(p)
                     if p.states()
@@ -421,9 +427,9 @@ mod tests {
         assert!(!movers.certified(&scene, &start, &goal, 0.02));
         let path = Path::from_flat(7, [start.clone(), goal.clone()].concat()).unwrap();
         let config = PlannerConfig::new("RRTConnect");
-        let far = Instant::now() + Duration::from_secs(3600);
-        // The wall-clock half: a deadline already passed.
-        let mut late = RepairBudget::new(REPAIR_SOLVES, Instant::now(), None);
+        let far = 3600.0;
+        // The wall-clock half: no seconds left.
+        let mut late = RepairBudget::new(REPAIR_SOLVES, 0.0, None);
         let out = certify_or_repair(&scene, &movers, &path, 0.02, &config, &mut late).unwrap();
         assert!(matches!(out, Repair::Exhausted), "{out:?}");
         assert_eq!(late.used(), 0);
