@@ -618,6 +618,25 @@ pub fn validate(
         object_moves.push((m.t, o, p));
     }
     object_moves.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut obstacle_adds: Vec<(f64, usize)> = Vec::new();
+    for (i, a) in plan.obstacle_adds.iter().enumerate() {
+        finite(|| format!("obstacle_adds[{i}].t"), a.t)?;
+        match scenario.events.get(a.event).map(|e| &e.action) {
+            Some(EventAction::AddObstacle(solid)) if solid.id == a.obstacle => {
+                obstacle_adds.push((a.t, a.event));
+            }
+            _ => violations.push(Violation {
+                t: a.t,
+                kind: ViolationKind::Base,
+                what: format!(
+                    "obstacle add {i}: the scenario's events[{}] does not add obstacle {}",
+                    a.event, a.obstacle
+                ),
+                bodies: vec![format!("obstacle:{}", a.obstacle)],
+            }),
+        }
+    }
+    obstacle_adds.sort_by(|a, b| a.0.total_cmp(&b.0));
 
     // ----- rules that need no replay -----
     if plan.makespan < 0.0 {
@@ -687,10 +706,12 @@ pub fn validate(
     let mut instants = instants(plan, &events, options.dt)?;
     instants.extend(base_moves.iter().map(|m| m.0).filter(|t| t.is_finite()));
     instants.extend(object_moves.iter().map(|m| m.0));
+    instants.extend(obstacle_adds.iter().map(|m| m.0));
     instants.sort_by(f64::total_cmp);
     instants.dedup_by(|b, a| *b - *a <= TIME_TOL);
     let mut next_move = 0;
     let mut next_object_move = 0;
+    let mut next_obstacle = 0;
     let mut replay = Replay {
         world: Arc::clone(&world),
         fk: Scene::new(Arc::clone(&world), initial.clone())?,
@@ -721,6 +742,19 @@ pub fn validate(
             next_move += 1;
             // The arms stood still while the bases moved: no subdivision across the move.
             prev = None;
+            if let Some(e) = edge.take() {
+                replay.close_edge(e);
+            }
+        }
+        while next_obstacle < obstacle_adds.len() && obstacle_adds[next_obstacle].0 <= t + TIME_TOL
+        {
+            if let EventAction::AddObstacle(solid) =
+                &scenario.events[obstacle_adds[next_obstacle].1].action
+            {
+                replay.add_obstacle(solid)?;
+            }
+            next_obstacle += 1;
+            // Stretches before this instant were certified in the world without it.
             if let Some(e) = edge.take() {
                 replay.close_edge(e);
             }
@@ -1423,6 +1457,17 @@ impl Replay<'_> {
     }
 
     /// Object `o` moved to `pose` at `t` by someone else: it must be resting then.
+    /// A scripted event's obstacle is there from now on: a new world, and every scene made
+    /// from the old one dropped.
+    fn add_obstacle(&mut self, solid: &crate::scenario::SolidSpec) -> Result<(), ValidateError> {
+        let mut w = (*self.world).clone();
+        w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)?;
+        self.world = Arc::new(w);
+        self.variants.clear();
+        self.version += 1;
+        Ok(())
+    }
+
     fn move_object(&mut self, t: f64, o: usize, pose: Isometry3<f64>) -> Result<(), ValidateError> {
         if let Some(&(r, _)) = self.holders[o].first() {
             self.violations.push(Violation {

@@ -260,6 +260,27 @@ fn an_obstacle_that_appears_on_the_meet_point_moves_the_handover_elsewhere() {
         (end - Vector3::new(0.78, 0.3, 0.0)).norm() < 5e-3,
         "{end:?}"
     );
+
+    // The validator replays the obstacle: the undisturbed schedule, with the ball there from
+    // the start, hands the item over inside it; an entry naming the wrong obstacle is refused.
+    let validate = |plan: &Value, name: &str| {
+        let f = temp_file(name, &serde_json::to_string(plan).unwrap());
+        relay(&["validate", cell.to_str().unwrap(), f.to_str().unwrap()])
+    };
+    let mut blocked = p0.clone();
+    blocked["obstacle_adds"] = serde_json::json!([{ "t": 0.0, "obstacle": "ball", "event": 0 }]);
+    let v = validate(&blocked, "run_obstacle_blocked.json");
+    assert_eq!(v.status.code(), Some(1), "{}{}", stdout(&v), stderr(&v));
+    assert!(stdout(&v).contains("obstacle ball"), "{}", stdout(&v));
+    let mut wrong = p.clone();
+    wrong["obstacle_adds"][0]["obstacle"] = serde_json::json!("cube");
+    let v = validate(&wrong, "run_obstacle_wrong.json");
+    assert_eq!(v.status.code(), Some(1), "{}{}", stdout(&v), stderr(&v));
+    assert!(
+        stdout(&v).contains("does not add obstacle cube"),
+        "{}",
+        stdout(&v)
+    );
 }
 
 #[test]

@@ -860,6 +860,7 @@ fn crossing_plan() -> PlanFile {
         grasp_events: Vec::new(),
         base_moves: Vec::new(),
         object_moves: Vec::new(),
+        obstacle_adds: Vec::new(),
         makespan: 0.03,
         planning_time_s: 0.0,
         stages: Stages::default(),
