@@ -3,7 +3,8 @@
 //! `task_plan` lines. Kinds: `planner`, `unsupported_planner` (`relay planners`), `motion`
 //! (`relay joints`, `relay motion`), `bench_motion` and `bench_modes` (`relay bench motion`),
 //! `validation` (`relay validate`), `ssg` (`relay ssg`), `plan` (`relay plan`), `bench_plan`
-//! (`relay bench plan`), `meet_points` (`relay meetpoint`), `run` (`relay run`), `bench_grocery` (`relay bench grocery`).
+//! (`relay bench plan`), `meet_points` (`relay meetpoint`), `run` (`relay run`), `bench_grocery` (`relay bench grocery`),
+//! `bench_meetpoint` (`relay bench meetpoint`).
 use std::io::Write;
 
 use serde::Serialize;

@@ -178,6 +178,37 @@ impl<'a> Arm<'a> {
                 .all(|(v, l)| l.contains(*v))
     }
 
+    /// The world normal `n` of the plane a planar arm's tool turns in, with the tool's world
+    /// rotation at the middle of the joint ranges, when every joint's axis is parallel to `n`
+    /// (revolute) or its motion perpendicular to it (prismatic): then every orientation the
+    /// tool can take is a rotation about `n` of that one, so only those are worth an IK
+    /// attempt. Exact, from one Jacobian (joint axes stay parallel to `n` at every `q` when
+    /// they are at one). `None` for a spatial arm, or one whose tool cannot turn.
+    pub fn orientation_axis(&self) -> Option<(Vector3<f64>, nalgebra::UnitQuaternion<f64>)> {
+        let (pose, j) = self.tool_jacobian(&self.middle()).ok()?;
+        let mut n: Option<Vector3<f64>> = None;
+        for c in 0..j.ncols() {
+            let w: Vector3<f64> = j.fixed_view::<3, 1>(3, c).into_owned();
+            if w.norm() < 1e-9 {
+                continue;
+            }
+            match n {
+                None => n = Some(w.normalize()),
+                Some(n) if w.normalize().cross(&n).norm() > 1e-9 => return None,
+                Some(_) => {}
+            }
+        }
+        let n = n?;
+        for c in 0..j.ncols() {
+            let w: Vector3<f64> = j.fixed_view::<3, 1>(3, c).into_owned();
+            let v: Vector3<f64> = j.fixed_view::<3, 1>(0, c).into_owned();
+            if w.norm() < 1e-9 && v.dot(&n).abs() > 1e-9 * v.norm().max(1.0) {
+                return None;
+            }
+        }
+        Some((n, pose.rotation))
+    }
+
     /// The reach-map score of a world point (1 without a map).
     pub fn map_score(&self, p: &Point3<f64>) -> f64 {
         match self.reach_map {

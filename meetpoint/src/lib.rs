@@ -13,11 +13,14 @@
 //!   joints ([`SolverKind`]), every result verified by FK, limits, support, keep-out,
 //!   manipulability and clearance ([`MeetPoint`]); when nothing is found, an [`Outcome`] with
 //!   an [`Explanation`] — not an error. Options in [`MeetpointOptions`].
+//! - [`bench`](mod@bench): the benchmark of `relay bench meetpoint` — random arm pairs,
+//!   [`solve`] against the sampling baseline, a dense ground truth.
 #![forbid(unsafe_code)]
 #![doc = ""]
 #![doc = include_str!("../README.md")]
 
 mod arm;
+pub mod bench;
 mod error;
 mod feasibility;
 pub mod guess;

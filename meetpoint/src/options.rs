@@ -22,7 +22,7 @@ pub struct Weights {
     /// joint's range, per arm (default: 0.1).
     pub limits: f64,
     /// Loss of manipulability: `−ln(w)` of each arm's Yoshikawa measure (default: 0.5). With
-    /// these defaults the refined poses' smaller manipulability is 1.6–2.2 times the sampling
+    /// these defaults the refined poses' smaller manipulability is 1.6–2.6 times the sampling
     /// baseline's on random table-top pairs (`RESULTS.md`).
     pub manipulability: f64,
 }
@@ -46,8 +46,12 @@ pub struct MeetpointOptions {
     pub solver: SolverKind,
     /// Cost weights (default: [`Weights::default`]).
     pub weights: Weights,
-    /// Seeds refined per candidate point, the best verified one kept (default: 3).
+    /// IK seeds found per candidate point (default: 2); they are refined lowest cost first.
     pub seeds_per_candidate: usize,
+    /// Seeds refined per candidate point, lowest cost first, the best verified result kept
+    /// (default: 1). A seed whose refinement and the seed itself all fail verification does
+    /// not count, so the next seed is refined then.
+    pub refined_seeds: usize,
     /// Giver approach directions tried per candidate for the IK seeds, starting along the
     /// line from the giver's reach centre to the taker's (default: 12).
     pub directions: usize,
@@ -55,7 +59,8 @@ pub struct MeetpointOptions {
     pub rolls: usize,
     /// IK restarts per arm and orientation (default: 8).
     pub ik_attempts: usize,
-    /// Maximum SLSQP function evaluations per seed (default: 150).
+    /// Maximum SLSQP function evaluations per seed (default: 60). The best iterate that meets
+    /// the constraints is kept, so a run cut short still returns a verified improvement.
     pub max_evaluations: usize,
     /// Accepted position error of the relation in a returned meet point, in metres
     /// (default: 1e-4).
@@ -88,11 +93,12 @@ impl Default for MeetpointOptions {
             seed: 0,
             solver: SolverKind::Slsqp,
             weights: Weights::default(),
-            seeds_per_candidate: 3,
+            seeds_per_candidate: 2,
+            refined_seeds: 1,
             directions: 12,
             rolls: 4,
             ik_attempts: 8,
-            max_evaluations: 150,
+            max_evaluations: 60,
             position_tolerance: 1e-4,
             orientation_tolerance: 1e-3,
             margin: 0.0,
@@ -136,6 +142,7 @@ impl MeetpointOptions {
         positive("orientation_tolerance", self.orientation_tolerance)?;
         for (what, n) in [
             ("seeds_per_candidate", self.seeds_per_candidate),
+            ("refined_seeds", self.refined_seeds),
             ("directions", self.directions),
             ("rolls", self.rolls),
             ("ik_attempts", self.ik_attempts),

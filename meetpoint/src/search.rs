@@ -382,8 +382,10 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// IK seeds at a candidate: for each orientation of the giver's tool (directions × rolls),
-/// both arms' deterministic IK with the object at `p`; up to `seeds_per_candidate` pairs. Two
+/// IK seeds at a candidate: for each orientation of the giver's tool (directions × rolls, or
+/// for a planar giver ([`Arm::orientation_axis`](crate::Arm::orientation_axis)) `directions`
+/// turns about its plane's normal), both arms' deterministic IK with the object at `p`; up to
+/// `seeds_per_candidate` pairs. Two
 /// passes: first one IK attempt per arm and orientation (from the middle of the joint ranges),
 /// then, if that gave too few seeds, [`MeetpointOptions::ik_attempts`] restarts for the
 /// orientations that failed, so that unreachable orientations cost little while the reachable
@@ -399,18 +401,42 @@ pub(crate) fn seeds_at(
     let giver_start = problem.giver.middle();
     let taker_start = problem.taker.middle();
     let mut orientations = Vec::new();
-    for (d, dir) in directions(problem, options.directions).iter().enumerate() {
-        for r in 0..options.rolls {
-            let roll = 2.0 * PI * r as f64 / options.rolls as f64;
-            let rot = frame(dir, roll);
-            let t1 = Isometry3::from_parts(
-                Translation3::from(p.coords - rot * grasp_inv.translation.vector),
-                rot,
-            );
-            let rng_seed =
-                mix(options.seed ^ mix(salt.wrapping_mul(1 << 20) + (d * 64 + r) as u64));
-            orientations.push((t1, rng_seed));
+    let rotations: Vec<(usize, usize, UnitQuaternion<f64>)> = match problem.giver.orientation_axis()
+    {
+        // A planar giver: only rotations about the plane's normal of its one orientation,
+        // `directions` of them, the approach nearest the line between the arms first.
+        Some((n, r0)) => {
+            let axis = problem.taker.reach.centre - problem.giver.reach.centre;
+            let mut rots: Vec<(f64, usize, UnitQuaternion<f64>)> = (0..options.directions)
+                .map(|d| {
+                    let angle = 2.0 * PI * d as f64 / options.directions as f64;
+                    let rot =
+                        UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(n), angle)
+                            * r0;
+                    ((rot * Vector3::z()).dot(&axis), d, rot)
+                })
+                .collect();
+            rots.sort_by(|a, b| b.0.total_cmp(&a.0));
+            rots.into_iter().map(|(_, d, rot)| (d, 0, rot)).collect()
         }
+        None => directions(problem, options.directions)
+            .iter()
+            .enumerate()
+            .flat_map(|(d, dir)| {
+                (0..options.rolls).map(move |r| {
+                    let roll = 2.0 * PI * r as f64 / options.rolls as f64;
+                    (d, r, frame(dir, roll))
+                })
+            })
+            .collect(),
+    };
+    for (d, r, rot) in rotations {
+        let t1 = Isometry3::from_parts(
+            Translation3::from(p.coords - rot * grasp_inv.translation.vector),
+            rot,
+        );
+        let rng_seed = mix(options.seed ^ mix(salt.wrapping_mul(1 << 20) + (d * 64 + r) as u64));
+        orientations.push((t1, rng_seed));
     }
     let mut seeds = Vec::new();
     let mut failed = Vec::new();
@@ -512,10 +538,22 @@ fn best_at(
     if seeds.is_empty() {
         return Ok(Err(Rejection::Relation));
     }
+    // The seeds by their cost, best first: the refinement starts from the most promising,
+    // and the others are refined only when it yields nothing verified.
+    let mut seeds: Vec<(f64, Vec<f64>)> = seeds
+        .into_iter()
+        .map(|x| (cost_of(problem, options, candidate.point, &x), x))
+        .collect();
+    seeds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut refined = 0usize;
     let mut best: Option<MeetPoint> = None;
     let mut last_rejection = Rejection::Relation;
     let mut duplicate = false;
-    for seed in &seeds {
+    for (_, seed) in &seeds {
+        if refined >= options.refined_seeds {
+            break;
+        }
+        let mut verified_any = false;
         let mut tries = solver::refine(problem, options, candidate.point, seed, avoid);
         // The seed itself is a valid fallback: the refinement never makes things worse.
         tries.push(seed.clone());
@@ -529,6 +567,7 @@ fn best_at(
             };
             match verified {
                 Ok(mut mp) => {
+                    verified_any = true;
                     if avoid
                         .iter()
                         .any(|m| (mp.position() - m).norm() < options.min_separation)
@@ -546,6 +585,7 @@ fn best_at(
                 Err(r) => last_rejection = worse(last_rejection, r),
             }
         }
+        refined += usize::from(verified_any);
     }
     match best {
         Some(mp) => Ok(Ok(mp)),

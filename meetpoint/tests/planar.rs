@@ -122,3 +122,31 @@ fn same_seed_same_meet_points() {
     };
     assert_eq!(k_best(&p, 3, &o).unwrap(), k_best(&p, 3, &o).unwrap());
 }
+
+/// The planar URDF's joints all turn about their base's z axis (`<axis xyz="0 0 1"/>`), so
+/// `orientation_axis` is the base's z in the world, also for a tilted base, and every tool
+/// orientation at random joints is a turn about it of the one it reports; the Panda's is
+/// `None`.
+#[test]
+fn a_planar_arm_turns_its_tool_about_its_planes_normal_only() {
+    use nalgebra::{UnitQuaternion, Vector3};
+    use rand::SeedableRng;
+    let chain = planar();
+    let tilted = Isometry3::new(Vector3::new(0.1, 0.2, 0.3), Vector3::new(0.7, -0.2, 0.4));
+    for base in [planar_bases()[0], tilted] {
+        let arm = Arm::new(&chain, base, planar_tool()).unwrap();
+        let (n, r0) = arm.orientation_axis().expect("a planar arm");
+        let z = base.rotation * Vector3::z();
+        assert!(n.cross(&z).norm() < 1e-9, "{n} vs {z}");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..20 {
+            let r = arm.tool_pose(&arm.random_q(&mut rng)).unwrap().rotation;
+            // r · r0⁻¹ must be a rotation about n: it leaves n where it is.
+            let turn: UnitQuaternion<f64> = r * r0.inverse();
+            assert!((turn * n - n).norm() < 1e-9);
+        }
+    }
+    let panda = panda();
+    let arm = Arm::new(&panda, Isometry3::identity(), Isometry3::identity()).unwrap();
+    assert!(arm.orientation_axis().is_none());
+}

@@ -43,6 +43,8 @@ pub enum BenchWhat {
     Plan(super::bench_plan::PlanBenchArgs),
     /// `relay run` on random grocery problems per change kind and item count (thesis Fig. 5.13).
     Grocery(super::bench_grocery::GroceryBenchArgs),
+    /// Meet points on random arm pairs against the sampling baseline, with a dense ground truth.
+    Meetpoint(super::bench_meetpoint::MeetpointBenchArgs),
 }
 
 /// Arguments of `relay bench motion`.
@@ -104,6 +106,7 @@ pub fn run(args: &BenchArgs) -> CmdResult {
         BenchWhat::Motion(m) => motion(m),
         BenchWhat::Plan(p) => super::bench_plan::run(p),
         BenchWhat::Grocery(g) => super::bench_grocery::run_bench(g),
+        BenchWhat::Meetpoint(m) => super::bench_meetpoint::run(m),
     }
 }
 

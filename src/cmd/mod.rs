@@ -1,6 +1,7 @@
 //! One module per subcommand.
 pub mod bench;
 pub mod bench_grocery;
+pub mod bench_meetpoint;
 pub mod bench_plan;
 pub mod generate;
 pub mod joints;

@@ -923,9 +923,12 @@ fn meet_points_explained(
     // Fewer candidates than the crate's default: a grasp pair without a meet point is common
     // here (the pipeline tries the pairs in turn), and the search refines every candidate
     // before it gives up.
+    // Two seeds refined instead of the crate's one: the meet point shapes every later motion
+    // and the schedule, which cost far more than the refinement (`RESULTS.md`).
     let options = MeetpointOptions {
         seed: b.cx.seed,
         max_candidates: MEETPOINT_CANDIDATES,
+        refined_seeds: 2,
         ..MeetpointOptions::default()
     };
     let out = meetpoint::k_best(&problem, k, &options).map_err(to_err)?;

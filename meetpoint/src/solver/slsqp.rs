@@ -41,6 +41,10 @@ fn snap(c: f64) -> f64 {
     if c > 0.0 && c <= SNAP { 0.0 } else { c }
 }
 
+/// The lowest-cost feasible iterates whose clearance is checked at most, best first (the
+/// optimiser's last point and the seed are verified on their own besides).
+const CLEARANCE_TRIES: usize = 8;
+
 /// Clearances above this count as this much (so `∞` stays finite in the optimiser).
 const CLEARANCE_CAP: f64 = 1.0;
 /// Forward-difference step of the clearance gradient (radians).
@@ -111,11 +115,13 @@ pub(crate) fn refine(
     };
     let cost = Cost::of_problem(problem, options, target);
     let n = seed.len();
-    // The best iterate that meets the constraints to the kept tolerances. NLopt's SLSQP
-    // returns the best point that meets every constraint exactly (tolerance 0 in the `slsqp`
-    // crate), which is often an early one, since the iterates converge onto the constraint
-    // boundaries from either side.
-    let best: RefCell<Option<(f64, Vec<f64>)>> = RefCell::new(None);
+    // The iterates that meet the constraints to the kept tolerances, with their cost; the
+    // best of them that is also clear is kept. NLopt's SLSQP returns the best point that
+    // meets every constraint exactly (tolerance 0 in the `slsqp` crate), which is often an
+    // early one, since the iterates converge onto the constraint boundaries from either side.
+    // The clearance check (often a full collision check) runs afterwards, best first, until
+    // one passes, instead of at every improving iterate.
+    let feasible_iterates: RefCell<Vec<(f64, Vec<f64>)>> = RefCell::new(Vec::new());
     let feasible = |e: &Evaluation| {
         e.residual
             .iter()
@@ -135,11 +141,8 @@ pub(crate) fn refine(
     let objective = |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
         ev.with(x, 1e6, |e| {
             let f = cost.value(e, grad);
-            if feasible(e)
-                && best.borrow().as_ref().is_none_or(|(bf, _)| f < *bf)
-                && (problem.clearance.is_none() || ev.clearance_at(x) >= options.margin)
-            {
-                *best.borrow_mut() = Some((f, x.to_vec()));
+            if feasible(e) {
+                feasible_iterates.borrow_mut().push((f, x.to_vec()));
             }
             f
         })
@@ -283,7 +286,14 @@ pub(crate) fn refine(
     if *ev.failed.borrow() {
         return Vec::new();
     }
-    let mut out: Vec<Vec<f64>> = best.into_inner().map(|(_, b)| b).into_iter().collect();
+    let mut iterates = feasible_iterates.into_inner();
+    iterates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let best = iterates
+        .into_iter()
+        .map(|(_, x)| x)
+        .take(CLEARANCE_TRIES)
+        .find(|x| problem.clearance.is_none() || ev.clearance_at(x) >= options.margin);
+    let mut out: Vec<Vec<f64>> = best.into_iter().collect();
     if x.iter().all(|v| v.is_finite()) && out.first() != Some(&x) {
         out.push(x);
     }
