@@ -13,9 +13,10 @@
 //!
 //! One JSON line per pair type: `{"pair","pairs","feasible","found","success_rate",
 //! "false_none","median_ms","p95_ms","baseline_success_rate","baseline_median_ms",
-//! "median_min_manipulability","baseline_median_min_manipulability"}`; the last two are the
-//! medians over the pairs of the smaller of the two arms' manipulability at the returned
-//! pose (what the optimisation buys), for both methods.
+//! "median_min_manipulability","baseline_median_min_manipulability","truth_gave_up"}`; the
+//! manipulabilities are the medians over the pairs of the smaller of the two arms'
+//! manipulability at the returned pose (what the optimisation buys), for both methods;
+//! `truth_gave_up` counts the pairs where the dense search ran out of poses undecided.
 
 use std::path::PathBuf;
 
@@ -81,7 +82,8 @@ fn main() {
             "{{\"pair\":\"{}\",\"pairs\":{},\"feasible\":{},\"found\":{},\
              \"success_rate\":{:.3},\"false_none\":{},\"median_ms\":{:.2},\
              \"p95_ms\":{:.2},\"baseline_success_rate\":{:.3},\"baseline_median_ms\":{:.2},\
-             \"median_min_manipulability\":{:.4},\"baseline_median_min_manipulability\":{:.4}}}",
+             \"median_min_manipulability\":{:.4},\"baseline_median_min_manipulability\":{:.4},\
+             \"truth_gave_up\":{}}}",
             r.pair,
             r.pairs,
             r.feasible,
@@ -94,6 +96,7 @@ fn main() {
             r.baseline_median_ms(),
             r.median_min_manipulability(),
             r.baseline_median_min_manipulability(),
+            r.truth_gave_up,
         );
     }
 }
