@@ -51,7 +51,7 @@ use crate::pipeline::schedule::{NO_ARM, Step, StepKind};
 use crate::pipeline::{PlanError, PlanOptions, TaskInfo, schedule_and_assemble};
 use crate::planfile::{PlanFile, Stages};
 use crate::scenario::{
-    ActionMotion, EventAction, EventTime, PddlSpec, Role, Scenario, ScenarioError,
+    ActionMotion, EventAction, EventTime, GeoTest, PddlSpec, Role, Scenario, ScenarioError,
 };
 use crate::validate::{ValidateOptions, validate};
 use facts::{Facts, Names};
@@ -430,6 +430,10 @@ struct Sim<'a> {
     timing: Option<Timing>,
     /// The executed actions' steps, in dispatch order.
     spans: Vec<Span>,
+    /// Reach facts that failed actions disproved (with the arm): left out of the world until
+    /// that arm's base moves or the static world changes. An empty place's reach is computed
+    /// for any object shape; the failure shows the one that goes there cannot.
+    learned: Vec<(GroundAtom, usize)>,
 }
 
 /// What orders the executed actions on the clock: taskplan's interference rule over the
@@ -525,6 +529,9 @@ impl<'a> Sim<'a> {
             .collect();
         let state = self.state.clone();
         w.extend(self.facts.compute(&mut self.cx, &state)?);
+        for (a, _) in &self.learned {
+            w.remove(a);
+        }
         self.facts_s += t.elapsed().as_secs_f64();
         Ok(w)
     }
@@ -916,6 +923,7 @@ impl<'a> Sim<'a> {
                     self.cx.arms = self.graph.arms.clone();
                     let moved: Vec<usize> = bases.iter().map(|(k, _)| *k).collect();
                     self.facts.bases_moved(&moved);
+                    self.learned.retain(|(_, r)| !moved.contains(r));
                     (
                         bases,
                         Vec::new(),
@@ -938,6 +946,7 @@ impl<'a> Sim<'a> {
                     // every reach fact are stale now.
                     self.cx.touch_worlds.clear();
                     self.facts.world_changed();
+                    self.learned.clear();
                     self.graph = self.graph_now()?;
                     self.cx.arms = self.graph.arms.clone();
                     added = Some((w, solid.id.clone()));
@@ -973,6 +982,56 @@ impl<'a> Sim<'a> {
             &self.reaches,
             &self.state,
         )?)
+    }
+
+    /// The reach facts that `step`'s failure (its motions and every relay) disproves: the
+    /// `reachable` facts of its arm and place that `world` holds. Recorded in
+    /// [`Sim::learned`]; returned for the re-plan.
+    fn learn(&mut self, step: &PddlStep, world: &Facts_) -> Vec<GroundAtom> {
+        let Some(r) = self.resolve(step) else {
+            return Vec::new();
+        };
+        let (Some(arm), Some(_)) = (r.arm, r.place) else {
+            return Vec::new();
+        };
+        let Some(m) = self.spec.actions.iter().find(|m| m.action == step.action) else {
+            return Vec::new();
+        };
+        let name_of = |role: Role| {
+            m.args
+                .iter()
+                .zip(&step.args)
+                .find(|(x, _)| **x == role)
+                .map(|(_, a)| a.clone())
+        };
+        let (Some(arm_name), Some(place_name)) = (name_of(Role::Arm), name_of(Role::Place)) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for g in self
+            .spec
+            .geometric
+            .iter()
+            .filter(|g| g.test == GeoTest::Reachable)
+        {
+            let args: Vec<String> = g
+                .args
+                .iter()
+                .map(|role| match role {
+                    Role::Place => place_name.clone(),
+                    _ => arm_name.clone(),
+                })
+                .collect();
+            let atom = GroundAtom {
+                pred: g.predicate.clone(),
+                args,
+            };
+            if world.contains(&atom) && !self.learned.iter().any(|(a, _)| *a == atom) {
+                self.learned.push((atom.clone(), arm));
+                out.push(atom);
+            }
+        }
+        out
     }
 
     /// The task index the clock's own steps (events, waits) belong to.
@@ -1218,8 +1277,19 @@ impl Repair for Fix<'_, '_> {
                     ));
                 }
                 sim.hopeless.push((ctx.step.clone(), ctx.world.clone()));
+                let learned = sim.learn(ctx.step, ctx.world);
+                if learned.is_empty() {
+                    sim.report(ctx.step, Outcome::Replanned, &[], ms, 0.0, Some(why));
+                    return RepairDecision::Replan;
+                }
+                let mut w = ctx.world.clone();
+                for a in &learned {
+                    w.remove(a);
+                }
+                let learned: Vec<String> = learned.iter().map(ToString::to_string).collect();
+                why = format!("{why}; re-planned without {}", learned.join(" "));
                 sim.report(ctx.step, Outcome::Replanned, &[], ms, 0.0, Some(why));
-                RepairDecision::Replan
+                RepairDecision::ReplanFrom(w)
             }
             Err(e) => {
                 sim.error = Some(e);
@@ -1525,6 +1595,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
         error: None,
         timing: None,
         spans: Vec::new(),
+        learned: Vec::new(),
     };
     let sim = RefCell::new(sim);
     // Step-0 events happen before planning; then every place must be reachable by some arm.

@@ -74,6 +74,9 @@ pub enum RepairDecision {
     Replace(Vec<Step>),
     /// Re-plan from the current world.
     Replan,
+    /// Re-plan from this world instead: the hook learned something about the current one
+    /// (e.g. a fact the world claimed that the step's failure disproved).
+    ReplanFrom(World),
     /// The hook brought about the step's effects itself (e.g. an arm relay); this is the
     /// world after it. The plan goes on with the next step.
     Achieved(World),
@@ -332,6 +335,10 @@ impl<'a> Dispatcher<'a> {
                             return res(DispatchOutcome::Aborted(r), log, world, plans);
                         }
                         RepairDecision::Replan => continue 'replan,
+                        RepairDecision::ReplanFrom(w) => {
+                            world = w;
+                            continue 'replan;
+                        }
                     }
                 }
                 let mut probe = world.clone();
@@ -354,6 +361,14 @@ impl<'a> Dispatcher<'a> {
                                 step: step.clone(),
                                 reason,
                             });
+                            continue 'replan;
+                        }
+                        RepairDecision::ReplanFrom(w) => {
+                            log.push(Event::Invalidated {
+                                step: step.clone(),
+                                reason,
+                            });
+                            world = w;
                             continue 'replan;
                         }
                         RepairDecision::Replace(steps) => {
@@ -420,6 +435,10 @@ impl<'a> Dispatcher<'a> {
                             return res(DispatchOutcome::Aborted(r), log, world, plans);
                         }
                         RepairDecision::Replan => continue 'replan,
+                        RepairDecision::ReplanFrom(w) => {
+                            world = w;
+                            continue 'replan;
+                        }
                     }
                 }
             }

@@ -347,3 +347,57 @@ fn a_temporal_plan_is_dispatched_with_its_improved_schedule() {
     assert_eq!(r.outcome, DispatchOutcome::GoalReached);
     assert!(matches!(r.log[0], Event::Planned { makespan: Some(x), .. } if x == m));
 }
+
+/// A hook that, when a place step fails, re-plans from the world without the reach fact of
+/// the step's arm and position (what a geometric executor learns from such a failure).
+struct Unlearn(usize);
+
+impl Repair for Unlearn {
+    fn repair(&mut self, ctx: &RepairContext<'_>) -> RepairDecision {
+        self.0 += 1;
+        let s = ctx.step;
+        let mut w = ctx.world.clone();
+        w.remove(&GroundAtom {
+            pred: "is_pos_reachable".into(),
+            args: vec![s.args[2].clone(), s.args[0].clone()],
+        });
+        RepairDecision::ReplanFrom(w)
+    }
+}
+
+#[test]
+fn a_replan_from_a_corrected_world_avoids_the_disproved_fact() {
+    let (d, p, _) = load("grocery/domain.pddl", "grocery/problem-grocery-2.pddl");
+    let disp = Dispatcher::new(&d, &p);
+    let plan = disp
+        .plan_from(&p.init.iter().cloned().collect())
+        .unwrap()
+        .unwrap()
+        .plan;
+    // a MOVO arm's first place on pos-free2 (the position all four arms share) always fails;
+    // the other MOVO arm, or pos-free, can still take the item on
+    let bad = plan
+        .steps
+        .iter()
+        .find(|s| s.action == "place" && s.args[2] == "pos-free2" && s.args[0].ends_with("_arm"))
+        .expect("grocery-2 relays through pos-free2")
+        .clone();
+    let mut exec = SimExecutor::new(&d, &p).unwrap();
+    exec.failures.push((bad.clone(), usize::MAX));
+    let mut hook = Unlearn(0);
+    let r = disp.run(&mut exec, &mut hook).unwrap();
+    assert_eq!(r.outcome, DispatchOutcome::GoalReached, "{:?}", r.log);
+    assert_eq!((hook.0, r.plans), (1, 2));
+    // the failing step ran once; the second plan never asked for it again
+    let tries = r
+        .log
+        .iter()
+        .filter(|e| matches!(e, Event::Dispatched { step, .. } if *step == bad))
+        .count();
+    assert_eq!(tries, 1);
+    // without the correction the same failure comes back until the repairs run out
+    let mut exec = SimExecutor::new(&d, &p).unwrap();
+    exec.failures.push((bad.clone(), usize::MAX));
+    let r = disp.run(&mut exec, &mut AlwaysReplan).unwrap();
+    assert_ne!(r.outcome, DispatchOutcome::GoalReached);
+}
