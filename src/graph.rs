@@ -91,12 +91,30 @@ impl Reaches {
     pub fn estimate(scenario: &Scenario, world: &World) -> Result<Reaches, ScenarioError> {
         let mut local = Vec::with_capacity(scenario.robots.len());
         let mut maps = Vec::with_capacity(scenario.robots.len());
+        // Robots of one model (same URDF, chain and tool) share one estimate: it is in the
+        // chain's base frame and seeded, so a copy is what estimating again would give.
+        let mut seen: Vec<(usize, (Point3<f64>, f64))> = Vec::new();
         for (i, r) in scenario.robots.iter().enumerate() {
             let place = format!("robots[{i}]");
             let chain = world.chain(&r.id).map_err(|e| err(scenario, &place, e))?;
-            let arm = meetpoint::Arm::new(chain, Isometry3::identity(), r.tool)
-                .map_err(|e| err(scenario, &place, e))?;
-            local.push((arm.reach.centre, arm.reach.radius));
+            let same = seen.iter().find(|(j, _)| {
+                let o = &scenario.robots[*j];
+                o.urdf == r.urdf
+                    && o.base_link == r.base_link
+                    && o.tip_link == r.tip_link
+                    && o.tool == r.tool
+            });
+            let reach = match same {
+                Some((_, reach)) => *reach,
+                None => {
+                    let arm = meetpoint::Arm::new(chain, Isometry3::identity(), r.tool)
+                        .map_err(|e| err(scenario, &place, e))?;
+                    let reach = (arm.reach.centre, arm.reach.radius);
+                    seen.push((i, reach));
+                    reach
+                }
+            };
+            local.push(reach);
             maps.push(match &r.reach_map {
                 Some(path) => Some(Arc::new(load_map(scenario, i, path, chain)?)),
                 None => None,

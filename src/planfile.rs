@@ -324,29 +324,41 @@ impl PlanFile {
 
     /// Writes the plan whole or not at all: to a temporary file beside `path`, then renamed.
     pub fn write(&self, path: &Path) -> anyhow::Result<()> {
-        let dir = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        // Unique per process, so two writers of the same file never share a temporary.
-        let tmp = dir.join(format!(
-            ".{}.{}.tmp",
-            path.file_name().and_then(|n| n.to_str()).unwrap_or("plan"),
-            std::process::id()
-        ));
-        let result = (|| -> anyhow::Result<()> {
-            let mut f = std::fs::File::create(&tmp)
-                .with_context(|| format!("{}: cannot create", tmp.display()))?;
-            serde_json::to_writer_pretty(&mut f, self)?;
-            writeln!(f)?;
-            f.sync_all()?;
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("{}: cannot write", path.display()))?;
-            Ok(())
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result
+        write_json_whole(path, self, "plan")
     }
+}
+
+/// Writes `value` as pretty JSON (and a newline) to `path` whole or not at all: buffered into a
+/// temporary file beside `path` (unique per process, so two writers of one file never share
+/// it), synced, then renamed over `path`; on any error the temporary is removed and `path` is
+/// untouched. `what` names the file in the temporary's name when `path` has none.
+pub fn write_json_whole(
+    path: &Path,
+    value: &impl serde::Serialize,
+    what: &str,
+) -> anyhow::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or(what),
+        std::process::id()
+    ));
+    let result = (|| -> anyhow::Result<()> {
+        let f = std::fs::File::create(&tmp)
+            .with_context(|| format!("{}: cannot create", tmp.display()))?;
+        let mut w = std::io::BufWriter::new(f);
+        serde_json::to_writer_pretty(&mut w, value)?;
+        writeln!(w)?;
+        let f = w.into_inner().map_err(|e| e.into_error())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }

@@ -721,6 +721,7 @@ pub fn validate(
         holders: vec![Vec::new(); object_ids.len()],
         version: 0,
         variants: HashMap::new(),
+        last: None,
         colliding: false,
         checked: 0,
         edges: 0,
@@ -1237,6 +1238,8 @@ struct Replay<'a> {
     /// Per set of allowed (arm, object) touches: a scene of a world that allows them, and the
     /// version of the objects its state has.
     variants: HashMap<Vec<(usize, usize)>, (Scene, u64)>,
+    /// The last instant checked: its touches, objects' version and every arm's joints.
+    last: Option<(TouchKey, u64, Vec<Vec<f64>>)>,
     colliding: bool,
     checked: usize,
     /// Edges certified.
@@ -1244,22 +1247,67 @@ struct Replay<'a> {
     violations: Vec<Violation>,
 }
 
+/// The (arm, object) pairs whose touches are open at an instant, sorted.
+type TouchKey = Vec<(usize, usize)>;
+
+/// The (arm, object) touches open at `t`, sorted.
+fn touch_key(t: f64, touches: &[Touch]) -> TouchKey {
+    let mut key: Vec<(usize, usize)> = touches
+        .iter()
+        .filter(|w| w.from - TIME_TOL <= t && t <= w.to + TIME_TOL)
+        .map(|w| (w.arm, w.object))
+        .collect();
+    key.sort_unstable();
+    key.dedup();
+    key
+}
+
 impl Replay<'_> {
     /// Checks one instant: every robot at `q[r]`, objects as the state has them.
+    ///
+    /// When the instant before was free, in the same world, objects' state and allowed
+    /// touches, only the arms whose joints changed since then are checked (against
+    /// everything, each other included): every pair without one of them is as it was.
     fn check(&mut self, t: f64, q: &[Vec<f64>], touches: &[Touch]) -> Result<(), ValidateError> {
         self.checked += 1;
         for (a, qa) in self.arms.iter().zip(q) {
             self.state.set_configuration(&self.world, a.id, qa)?;
         }
         let arms = self.arms;
-        let state = self.state.clone();
+        let key = touch_key(t, touches);
+        let version = self.version;
+        let same = !self.colliding
+            && self
+                .last
+                .as_ref()
+                .is_some_and(|(lk, lv, _)| *lk == key && *lv == version);
+        let moved: Vec<usize> = match (&self.last, same) {
+            (Some((_, _, lq)), true) => (0..arms.len()).filter(|&r| lq[r] != q[r]).collect(),
+            _ => (0..arms.len()).collect(),
+        };
+        self.last = Some((key, version, q.to_vec()));
+        if moved.is_empty() {
+            return Ok(());
+        }
         let scene = self.scene_at(t, touches)?;
-        let ids: Vec<&str> = arms.iter().map(|a| a.id).collect();
-        let qs: Vec<&[f64]> = q.iter().map(Vec::as_slice).collect();
+        if moved.len() < arms.len() {
+            // The arms left out stand where they are now in the scene.
+            for (r, a) in arms.iter().enumerate() {
+                if !moved.contains(&r) && scene.configuration(a.id)? != q[r].as_slice() {
+                    scene.set_configuration(a.id, &q[r])?;
+                }
+            }
+        }
+        let ids: Vec<&str> = moved.iter().map(|&r| arms[r].id).collect();
+        let qs: Vec<&[f64]> = moved.iter().map(|&r| q[r].as_slice()).collect();
         if scene.is_valid_together(&ids, &qs)? {
             self.colliding = false;
             return Ok(());
         }
+        let state = self.state.clone();
+        let scene = self.scene_at(t, touches)?;
+        let ids: Vec<&str> = arms.iter().map(|a| a.id).collect();
+        let qs: Vec<&[f64]> = q.iter().map(Vec::as_slice).collect();
         // Name the bodies, every robot where it is now (a failure from the joint limits alone
         // leaves no pair: those are checked on the samples, with their tolerance).
         scene.set_state(state)?;
@@ -1303,13 +1351,7 @@ impl Replay<'_> {
     /// The scene of a world that allows the touches open at `t`, its objects synced with the
     /// replay's state.
     fn scene_at(&mut self, t: f64, touches: &[Touch]) -> Result<&mut Scene, ValidateError> {
-        let mut key: Vec<(usize, usize)> = touches
-            .iter()
-            .filter(|w| w.from - TIME_TOL <= t && t <= w.to + TIME_TOL)
-            .map(|w| (w.arm, w.object))
-            .collect();
-        key.sort_unstable();
-        key.dedup();
+        let key = touch_key(t, touches);
         if !self.variants.contains_key(&key) {
             let mut w = (*self.world).clone();
             for &(r, o) in &key {

@@ -267,3 +267,103 @@ fn a_nan_time_limit_is_an_error_not_a_minimum_budget() {
         assert!(err.to_string().contains("time_limit"), "{err}");
     }
 }
+
+/// Two Pandas facing each other 0.9 m apart and a box between them that one of them may hold.
+fn two_arm_world() -> World {
+    let mut w = World::new();
+    for (id, x, yaw) in [("a", 0.0, 0.0), ("b", 0.9, std::f64::consts::PI)] {
+        let base = Isometry3::from_parts(
+            Translation3::new(x, 0.0, 0.0),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+        );
+        w.add_robot(id, PANDA, "panda_link0", "panda_hand_tcp", base)
+            .unwrap();
+    }
+    w.add_object(
+        "box",
+        Geometry::cuboid(0.06, 0.06, 0.12),
+        Isometry3::translation(0.45, 0.0, 0.3),
+    )
+    .unwrap();
+    w
+}
+
+mod incremental_set_state {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// One change of the state: a robot's joints, a robot's base, or the box attached to /
+    /// released by / moved away from a robot.
+    #[derive(Debug, Clone)]
+    enum Change {
+        Joints(usize, Vec<f64>),
+        Base(usize, f64, f64),
+        Attach(usize),
+        Detach,
+        MoveBox(f64, f64),
+    }
+
+    fn change() -> impl Strategy<Value = Change> {
+        prop_oneof![
+            4 => (0..2usize, proptest::collection::vec(-1.5..1.5f64, 7))
+                .prop_map(|(r, q)| Change::Joints(r, q)),
+            1 => (0..2usize, -0.1..0.1f64, -0.1..0.1f64).prop_map(|(r, x, y)| Change::Base(r, x, y)),
+            1 => (0..2usize).prop_map(Change::Attach),
+            1 => Just(Change::Detach),
+            1 => (0.3..0.6f64, -0.2..0.2f64).prop_map(|(x, y)| Change::MoveBox(x, y)),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// A scene stepped through states by `set_state`, which re-poses only what changed,
+        /// answers every query as a scene made afresh from the same state does.
+        #[test]
+        fn a_scene_stepped_by_set_state_answers_as_a_fresh_one(
+            changes in proptest::collection::vec(change(), 1..12),
+            probes in proptest::collection::vec(proptest::collection::vec(-1.5..1.5f64, 7), 3),
+        ) {
+            let world = Arc::new(two_arm_world());
+            let ids = ["a", "b"];
+            let mut state = world.initial_state();
+            let mut stepped = Scene::new(Arc::clone(&world), state.clone()).unwrap();
+            for c in changes {
+                match c {
+                    Change::Joints(r, q) => state.set_configuration(&world, ids[r], &q).unwrap(),
+                    Change::Base(r, dx, dy) => {
+                        let p = state.base_pose(&world, ids[r]).unwrap();
+                        let moved = Isometry3::translation(dx, dy, 0.0) * p;
+                        state.set_base_pose(&world, ids[r], moved).unwrap();
+                    }
+                    Change::Attach(r) => state
+                        .attach_here(&world, "box", ids[r], "panda_hand_tcp")
+                        .unwrap(),
+                    Change::Detach => state.detach(&world, "box").unwrap(),
+                    Change::MoveBox(x, y) => {
+                        if state.holder(&world, "box").unwrap().is_none() {
+                            state
+                                .set_object_pose(&world, "box", Isometry3::translation(x, y, 0.3))
+                                .unwrap();
+                        }
+                    }
+                }
+                stepped.set_state(state.clone()).unwrap();
+                let fresh = Scene::new(Arc::clone(&world), state.clone()).unwrap();
+                let (p, f) = (stepped.object_pose("box").unwrap(), fresh.object_pose("box").unwrap());
+                prop_assert!((p.translation.vector - f.translation.vector).norm() < 1e-12);
+                prop_assert!(p.rotation.angle_to(&f.rotation) < 1e-12);
+                for id in ids {
+                    for q in &probes {
+                        prop_assert_eq!(stepped.is_valid(id, q).unwrap(), fresh.is_valid(id, q).unwrap());
+                        prop_assert_eq!(
+                            stepped.colliding_pairs(id, q).unwrap(),
+                            fresh.colliding_pairs(id, q).unwrap()
+                        );
+                    }
+                    let here = state.configuration(&world, id).unwrap().to_vec();
+                    prop_assert_eq!(stepped.is_valid(id, &here).unwrap(), fresh.is_valid(id, &here).unwrap());
+                }
+            }
+        }
+    }
+}

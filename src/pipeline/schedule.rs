@@ -196,7 +196,11 @@ impl<'a> Timeline<'a> {
     }
 
     /// Whether motion `i` starting at `t0` keeps the world valid until everything placed
-    /// has ended.
+    /// has ended. Only its arm (and what it holds) is checked: the steps placed before it are
+    /// free of each other at every instant (each was checked against all placed before it,
+    /// and an arm's rest after its last step was part of that), so a collision the new motion
+    /// brings in involves its arm; [`Scene::is_valid`] checks that arm, and the object it holds,
+    /// against everything else.
     fn fits(&mut self, i: usize, t0: f64, d: f64) -> Result<bool, motion::scene::SceneError> {
         let until = (t0 + d).max(self.horizon());
         let n = ((until - t0) / self.dt).ceil().max(1.0) as usize;
@@ -211,22 +215,25 @@ impl<'a> Timeline<'a> {
                 scene = Scene::new(world.clone(), state)?;
             }
             self.checks += 1;
-            if !self.valid(&scene, &touches)? {
+            if !self.valid(&scene, &touches, self.steps[i].arm)? {
                 return Ok(false);
             }
         }
         Ok(true)
     }
 
+    /// Whether robot `r` (and what it holds) collides with nothing but the objects the hands
+    /// in `touches` may touch.
     fn valid(
         &self,
         scene: &Scene,
         touches: &[(usize, usize)],
+        r: usize,
     ) -> Result<bool, motion::scene::SceneError> {
-        for (r, id) in self.robot_ids.iter().enumerate() {
+        if let Some(id) = self.robot_ids.get(r) {
             let q = scene.configuration(id)?.to_vec();
             if scene.is_valid(id, &q)? {
-                continue;
+                return Ok(true);
             }
             let pairs = scene.colliding_pairs(id, &q)?;
             let allowed = |a: &Body, b: &Body| {
@@ -240,7 +247,6 @@ impl<'a> Timeline<'a> {
             // Joint limits are never exceeded by construction (IK and planners keep them), so
             // an invalid state with only allowed pairs is valid.
             if pairs.is_empty() || pairs.iter().any(|(a, b)| !allowed(a, b)) {
-                let _ = r;
                 return Ok(false);
             }
         }

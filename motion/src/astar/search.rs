@@ -64,13 +64,104 @@ fn neighbour_offsets(dim: usize, connectivity: Connectivity, step: f64) -> (Vec<
     (offsets, lengths)
 }
 
-/// The search's heuristic: the weighted distance to the nearest goal state, or for a region
-/// its weighted distance beyond the threshold (or 0).
+/// The search's heuristic: the weighted lower bound on the remaining cost to the nearest goal
+/// state ([`to_goal_state`]), or for a region its weighted distance beyond the threshold (or 0).
 struct Heuristic<'a> {
     goal: &'a LatticeGoal,
     goals: &'a [&'a [f64]],
     weight: f64,
     region: RegionHeuristic,
+    connectivity: Connectivity,
+    step: f64,
+}
+
+/// Up to this many joints the heuristic is the exact free-space cost (at most `3^n` corners
+/// tried);
+/// above, the cheaper box bound.
+const EXACT_HEURISTIC_MAX_DIM: usize = 4;
+
+/// The lattice norm of `d` (in units of its coordinates): the cost of the cheapest lattice
+/// path along offset `d` in free space. For the full lattice, with `|d_i|` sorted in
+/// decreasing order, `sum_k |d|_k (sqrt(k) - sqrt(k - 1))` (a move changing `k` coordinates by
+/// one step costs `sqrt(k)` steps: the octile distance in 2-D); for the axis lattice `sum_i
+/// |d_i|`. Both are norms (the first an ordered weighted sum with decreasing weights) in which
+/// each lattice edge costs exactly its length.
+fn lattice_norm(d: &mut [f64], connectivity: Connectivity) -> f64 {
+    match connectivity {
+        Connectivity::Axis => d.iter().map(|x| x.abs()).sum(),
+        Connectivity::Full => {
+            for x in d.iter_mut() {
+                *x = x.abs();
+            }
+            d.sort_unstable_by(|a, b| b.total_cmp(a));
+            d.iter()
+                .enumerate()
+                .map(|(k, x)| x * (((k + 1) as f64).sqrt() - (k as f64).sqrt()))
+                .sum()
+        }
+    }
+}
+
+/// A lower bound on the cost of any path from lattice node `q` to goal state `g`: lattice
+/// edges to a node `c` within one step of `g` in every joint (a corner of the cell holding
+/// `g`), then the straight final edge `c -> g`.
+///
+/// - Up to [`EXACT_HEURISTIC_MAX_DIM`] joints it is that cost in free space, exactly: the
+///   least over the corners of [`lattice_norm`]`(c - q) + |c - g|`.
+/// - Above, the larger of the Euclidean distance `|q - g|` and the lattice norm of the
+///   offset to the corners' box (`max(|q_i - g_i| - step, 0)` per joint).
+///
+/// Every form is a shortest-path cost in a relaxation of the search's graph (obstacles
+/// removed), or a norm distance to a point or a convex set in a norm where each lattice edge
+/// costs its length, so each is admissible and consistent: A* still returns the shortest
+/// lattice path, and in free space it expands little more than the path itself, where the
+/// Euclidean bound alone leaves a wide band of nodes whose lattice detour it underestimates.
+fn to_goal_state(q: &[f64], g: &[f64], connectivity: Connectivity, step: f64) -> f64 {
+    let n = q.len();
+    let mut buf = [0.0_f64; 16];
+    let mut heap = Vec::new();
+    let d: &mut [f64] = if n <= buf.len() {
+        &mut buf[..n]
+    } else {
+        heap.resize(n, 0.0);
+        &mut heap
+    };
+    if n <= EXACT_HEURISTIC_MAX_DIM {
+        // Per joint, the lattice offsets (in steps) within one step of g: the two bracketing
+        // it, or when g lies on the lattice in that joint, it and its two neighbours.
+        let mut options = [[0.0_f64; 3]; EXACT_HEURISTIC_MAX_DIM];
+        let mut counts = [0usize; EXACT_HEURISTIC_MAX_DIM];
+        for i in 0..n {
+            let t = (g[i] - q[i]) / step;
+            let r = t.round();
+            if (t - r).abs() <= EPS * t.abs().max(1.0) {
+                options[i] = [r - 1.0, r, r + 1.0];
+                counts[i] = 3;
+            } else {
+                options[i] = [t.floor(), t.floor() + 1.0, 0.0];
+                counts[i] = 2;
+            }
+        }
+        let total: usize = counts[..n].iter().product();
+        let mut best = f64::INFINITY;
+        for corner in 0..total {
+            let mut c = corner;
+            let mut last = 0.0;
+            for i in 0..n {
+                let k = options[i][c % counts[i]];
+                c /= counts[i];
+                d[i] = k * step;
+                let r = q[i] + k * step - g[i];
+                last += r * r;
+            }
+            best = best.min(lattice_norm(d, connectivity) + last.sqrt());
+        }
+        return best;
+    }
+    for ((x, a), b) in d.iter_mut().zip(q).zip(g) {
+        *x = ((a - b).abs() - step).max(0.0);
+    }
+    distance(q, g).max(lattice_norm(d, connectivity))
 }
 
 impl Heuristic<'_> {
@@ -82,7 +173,7 @@ impl Heuristic<'_> {
                     * self
                         .goals
                         .iter()
-                        .map(|g| distance(q, g))
+                        .map(|g| to_goal_state(q, g, self.connectivity, self.step))
                         .fold(f64::INFINITY, f64::min),
             )),
             LatticeGoal::Region {
@@ -199,6 +290,8 @@ impl Search<'_> {
             goals: &goals,
             weight: self.params.heuristic_weight,
             region: self.params.region_heuristic,
+            connectivity: self.params.connectivity,
+            step: self.params.step,
         };
         let s = self.graph.find_or_insert(&vec![0; dim]);
         self.graph.g[s as usize] = 0.0;
@@ -435,5 +528,120 @@ impl Search<'_> {
             });
         }
         Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+
+    use super::*;
+
+    /// Exact remaining costs on a free lattice of `(2m+1)^n` nodes of spacing `step` around
+    /// the origin: relaxation backwards from the goal `g` until nothing changes, the final
+    /// edges from the nodes within one step of `g` costing their Euclidean length (the
+    /// search's goal rule).
+    fn free_costs(g: &[f64], m: i32, step: f64, c: Connectivity) -> HashMap<Vec<i32>, f64> {
+        let n = g.len();
+        let (offsets, lengths) = neighbour_offsets(n, c, step);
+        let point = |k: &[i32]| k.iter().map(|&x| f64::from(x) * step).collect::<Vec<_>>();
+        let side = (2 * m + 1) as usize;
+        let all: Vec<Vec<i32>> = (0..side.pow(n as u32))
+            .map(|mut code| {
+                (0..n)
+                    .map(|_| {
+                        let x = (code % side) as i32 - m;
+                        code /= side;
+                        x
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut cost: HashMap<Vec<i32>, f64> = HashMap::new();
+        for k in &all {
+            let q = point(k);
+            if q.iter()
+                .zip(g)
+                .all(|(x, y)| (x - y).abs() <= step * (1.0 + EPS))
+            {
+                cost.insert(k.clone(), distance(&q, g));
+            }
+        }
+        loop {
+            let mut changed = false;
+            for k in &all {
+                let mut best = cost.get(k).copied().unwrap_or(f64::INFINITY);
+                for (o, len) in offsets.chunks_exact(n).zip(&lengths) {
+                    let nb: Vec<i32> = k.iter().zip(o).map(|(a, b)| a + b).collect();
+                    if let Some(c) = cost.get(&nb) {
+                        best = best.min(c + len);
+                    }
+                }
+                if best < cost.get(k).copied().unwrap_or(f64::INFINITY) - 1e-15 {
+                    cost.insert(k.clone(), best);
+                    changed = true;
+                }
+            }
+            if !changed {
+                return cost;
+            }
+        }
+    }
+
+    /// Checks `to_goal_state` against the exact costs of [`free_costs`]: never above them,
+    /// consistent along every edge; returns (nodes, nodes where it is exact, nodes where it
+    /// beats the Euclidean distance).
+    fn check(g: &[f64], m: i32, step: f64, c: Connectivity) -> (usize, usize, usize) {
+        let n = g.len();
+        let exact = free_costs(g, m, step, c);
+        let (offsets, lengths) = neighbour_offsets(n, c, step);
+        let point = |k: &[i32]| k.iter().map(|&x| f64::from(x) * step).collect::<Vec<_>>();
+        let h = |k: &[i32]| to_goal_state(&point(k), g, c, step);
+        let (mut equal, mut tighter) = (0, 0);
+        for (k, cost) in &exact {
+            let hk = h(k);
+            assert!(hk <= cost + 1e-12, "{c:?} at {k:?}: h {hk} > cost {cost}");
+            if hk >= cost - 1e-9 {
+                equal += 1;
+            }
+            if hk > distance(&point(k), g) + 1e-9 {
+                tighter += 1;
+            }
+            for (o, len) in offsets.chunks_exact(n).zip(&lengths) {
+                let nb: Vec<i32> = k.iter().zip(o).map(|(a, b)| a + b).collect();
+                if exact.contains_key(&nb) {
+                    assert!(hk <= len + h(&nb) + 1e-12, "{c:?}: inconsistent at {k:?}");
+                }
+            }
+        }
+        (exact.len(), equal, tighter)
+    }
+
+    #[test]
+    fn up_to_four_joints_the_heuristic_is_the_exact_free_space_cost() {
+        for g in [[0.237, -0.141, 0.052], [0.2, 0.0, -0.1]] {
+            for c in [Connectivity::Full, Connectivity::Axis] {
+                let (nodes, equal, tighter) = check(&g, 6, 0.1, c);
+                assert_eq!(equal, nodes, "{c:?}, goal {g:?}");
+                assert!(
+                    tighter > nodes / 2,
+                    "{c:?}: beats Euclid at {tighter} of {nodes}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn above_four_joints_the_box_bound_is_admissible_and_consistent() {
+        let g = [0.13, -0.07, 0.21, 0.0, -0.18];
+        for c in [Connectivity::Full, Connectivity::Axis] {
+            let (nodes, _, tighter) = check(&g, 2, 0.1, c);
+            assert_eq!(nodes, 5usize.pow(5));
+            // Its lattice term binds away from the goal (axis lattice) or not at all on so
+            // small a lattice (full): it only has to stay below the cost.
+            if c == Connectivity::Axis {
+                assert!(tighter > 0, "{c:?}");
+            }
+        }
     }
 }

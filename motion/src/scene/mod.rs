@@ -224,11 +224,39 @@ impl Scene {
         self.state
     }
 
-    /// Replaces the state (see [`Scene::new`]).
+    /// Replaces the state (see [`Scene::new`]). Only what changed is posed again: the robots
+    /// whose joints or base moved, and the objects that moved or are held by one of them, so
+    /// stepping a scene along a schedule costs the arms that move, not all of them.
     pub fn set_state(&mut self, state: State) -> Result<(), SceneError> {
         state.check(&self.world)?;
-        self.state = state;
-        self.refresh_all();
+        let old = std::mem::replace(&mut self.state, state);
+        let robots = self.world.robots.len();
+        if self.posed.len() != robots || self.objects.len() != self.world.objects.len() {
+            self.refresh_all();
+            return Ok(());
+        }
+        let mut moved = vec![false; robots];
+        for (r, m) in moved.iter_mut().enumerate() {
+            let base = old.bases[r] != self.state.bases[r];
+            if base {
+                self.bases[r] = Frame::from_isometry(&self.state.bases[r]);
+            }
+            if base || old.q[r] != self.state.q[r] {
+                let mut posed = std::mem::take(&mut self.posed[r]);
+                self.world.robots[r].pose(&self.bases[r], &self.state.q[r], &mut posed);
+                self.posed[r] = posed;
+                *m = true;
+            }
+        }
+        for o in 0..self.objects.len() {
+            let held_by_moved = matches!(
+                self.state.objects[o],
+                Placement::Held { robot, .. } if moved[robot]
+            );
+            if held_by_moved || old.objects[o] != self.state.objects[o] {
+                self.refresh_object(o);
+            }
+        }
         Ok(())
     }
 
