@@ -533,6 +533,137 @@ fn a_base_move_moves_the_base_at_its_time() {
     );
 }
 
+/// `tests/data/run_planar.toml` with two scripted events (poses written here, the oracle):
+/// before step 1 the item is moved to (0.9, 0.1, 0) (on p_c, right's only place), before a
+/// later step a 3 cm ball appears at (0.2, 0, 0), out of both arms' reach.
+const RUN_EVENTS: &str = "\n[[events]]\nstep = 1\nkind = \"move_object\"\ntarget = \"o\"\n\
+    pose = { xyz = [0.9, 0.1, 0.0] }\n\n[[events]]\nstep = 2\nkind = \"add_obstacle\"\n\
+    obstacle = { id = \"ball\", shape = \"sphere\", radius = 0.03, xyz = [0.2, 0.0, 0.0] }\n";
+
+#[test]
+fn a_runs_scripted_object_move_and_added_obstacle_are_replayed_at_their_times() {
+    let dir = repo("tests/data");
+    let text = std::fs::read_to_string(dir.join("run_planar.toml"))
+        .unwrap()
+        .replace("\"../../", &format!("\"{}/../../", dir.display()))
+        .replace(
+            "\"run_planar.pddl\"",
+            &format!("\"{}/run_planar.pddl\"", dir.display()),
+        );
+    let cell = artefacts().join("run_events.toml");
+    std::fs::write(&cell, format!("{text}{RUN_EVENTS}")).unwrap();
+    let cell = cell.to_str().unwrap();
+    let (report, plan, page) = (
+        artefacts().join("run_events.report.json"),
+        artefacts().join("run_events.plan.json"),
+        artefacts().join("run_events.html"),
+    );
+    let (report_s, plan_s, page_s) = (
+        report.to_str().unwrap(),
+        plan.to_str().unwrap(),
+        page.to_str().unwrap(),
+    );
+    for args in [
+        vec!["run", cell, "-o", report_s, "--plan", plan_s],
+        vec!["validate", cell, plan_s],
+        vec!["view", cell, plan_s, "-o", page_s, "--rate", "10"],
+    ] {
+        let o = relay(&args);
+        assert!(o.status.success(), "{args:?}: {}{}", stdout(&o), stderr(&o));
+    }
+    // When each event happened: the start of the step the report lists it under.
+    let report = read_json(&report);
+    let when = |event: &str| {
+        report["steps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| {
+                s["events"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|e| e.as_str().unwrap().starts_with(event))
+            })
+            .unwrap_or_else(|| panic!("{event} in no step: {report:#}"))["start_s"]
+            .as_f64()
+            .unwrap()
+    };
+    let (moved_at, added_at) = (when("events[0]:"), when("events[1]:"));
+    assert!(
+        added_at > 1.0,
+        "the ball must come after the start: {added_at}"
+    );
+    let plan = read_json(&plan);
+    let first_attach = plan["grasp_events"][0]["t"].as_f64().unwrap();
+    assert!(
+        first_attach > moved_at + 0.5,
+        "{first_attach} vs {moved_at}"
+    );
+
+    let data = page_data(&page);
+    let frames = data["frames"].as_u64().unwrap() as usize;
+    let tracks = data["tracks"].as_u64().unwrap() as usize;
+    let body = |name: &str| {
+        data["bodies"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|b| b["name"] == name)
+            .unwrap_or_else(|| panic!("no body {name}"))
+            .clone()
+    };
+    let track = body("o")["track"].as_u64().unwrap() as usize;
+    let xyz = |frame: usize| {
+        let i = (frame * tracks + track) * 7;
+        let p = &data["poses"].as_array().unwrap()[i..i + 3];
+        nalgebra::Vector3::new(
+            p[0].as_f64().unwrap(),
+            p[1].as_f64().unwrap(),
+            p[2].as_f64().unwrap(),
+        )
+    };
+    // Resting where the event put it from its time until a hand takes it (not at its start
+    // on p_a, (0.6, -0.2, 0)), then away with the hand.
+    let moved = nalgebra::Vector3::new(0.9, 0.1, 0.0);
+    let mut resting = 0;
+    for k in 0..frames {
+        let t = k as f64 / 10.0;
+        if t >= moved_at && t < first_attach {
+            assert!((xyz(k) - moved).norm() < 2e-4, "frame {k}: {:?}", xyz(k));
+            resting += 1;
+        }
+    }
+    assert!(
+        resting >= 5,
+        "{resting} frames between {moved_at} and {first_attach}"
+    );
+    let handover = plan["grasp_events"][1]["t"].as_f64().unwrap();
+    let carried = ((first_attach + handover) / 2.0 * 10.0).round() as usize;
+    assert!(
+        (xyz(carried) - moved).norm() > 0.01,
+        "the item stayed put in the hand"
+    );
+    // The ball: at the event's pose, hidden in the frames before its time, shown from it on.
+    let ball = body("ball");
+    assert_eq!(ball["kind"], "obstacle");
+    assert_eq!(
+        ball["pose"],
+        serde_json::json!([0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    );
+    let first_shown = (0..frames).find(|&k| k as f64 / 10.0 >= added_at).unwrap();
+    assert_eq!(ball["shown_from"], first_shown, "added at {added_at} s");
+    assert!(first_shown > 0);
+    // The page hides it before its time and shows it after.
+    for (t, hidden) in [(added_at - 0.5, vec!["ball"]), (added_at + 0.5, vec![])] {
+        let (errors, status) = open(&page, t, &format!("run-events-{}", hidden.len()));
+        assert_eq!(errors, "", "the page raised errors at t = {t}");
+        let status = status.expect("status");
+        assert_eq!(status["bodies"]["obstacle"], 1);
+        assert_eq!(status["hidden"], serde_json::json!(hidden), "at t = {t}");
+    }
+}
+
 #[test]
 fn bad_input_is_one_line_and_exit_2_and_writes_nothing() {
     let plan = read_json(movo_plan());
@@ -552,6 +683,9 @@ fn bad_input_is_one_line_and_exit_2_and_writes_nothing() {
     let mut short = plan.clone();
     short["motions"][0]["trajectory"][0]["q"] = serde_json::json!([0.0]);
     let short = write("short.json", &short);
+    let mut unscripted = plan.clone();
+    unscripted["obstacle_adds"] = serde_json::json!([{ "t": 1.0, "obstacle": "ball", "event": 0 }]);
+    let unscripted = write("unscripted.json", &unscripted);
     let broken = artefacts().join("broken.json");
     std::fs::write(&broken, "{\"scenario\": ").unwrap();
     let broken = broken.to_str().unwrap().to_owned();
@@ -574,6 +708,10 @@ fn bad_input_is_one_line_and_exit_2_and_writes_nothing() {
         (
             vec!["view", MOVO, &short, "-o", o],
             "short.json: motions[0].trajectory[0].q: robot",
+        ),
+        (
+            vec!["view", MOVO, &unscripted, "-o", o],
+            "unscripted.json: obstacle_adds[0]: the scenario's events[0] does not add obstacle 'ball'",
         ),
         (vec!["view", "no/such.toml", &good, "-o", o], "no/such.toml"),
         (

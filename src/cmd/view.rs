@@ -62,7 +62,9 @@ pub fn run(args: &ViewArgs) -> CmdResult {
     let scenario = Scenario::load(&args.scenario)?;
     let plan = PlanFile::read(&args.plan)?;
     let data = frames(&scenario, &plan, &ViewOptions { rate: args.rate }).map_err(|e| match e {
-        ViewError::BadPlan { .. } => anyhow!("{}: {e}", args.plan.display()),
+        ViewError::BadPlan { .. } | ViewError::NotAnObstacleEvent { .. } => {
+            anyhow!("{}: {e}", args.plan.display())
+        }
         ViewError::BadRate(_) | ViewError::TooManyFrames { .. } => anyhow!("--rate: {e}"),
         other => anyhow::Error::new(other),
     })?;

@@ -4,9 +4,12 @@
 //! Everything geometric is computed here, in Rust, so the page needs no kinematics of its own:
 //! [`frames`] poses every robot link with collision shapes (forward kinematics of the planning
 //! scene, each base where the plan's base moves put it), every object (resting, or at its
-//! holder's tool pose times the grasp's inverse between an attach and a detach) and every
-//! tool, at a fixed rate from t = 0 to the makespan; [`page`] writes them with the shapes, the
-//! meet points and the arms' motions (their primitive task over time) into the page.
+//! holder's tool pose times the grasp's inverse between an attach and a detach; a resting
+//! object where the latest of the plan's `object_moves` at or before the frame's time put it)
+//! and every tool, at a fixed rate from t = 0 to the makespan, and gives each obstacle that a
+//! scripted event adds (the plan's `obstacle_adds`) the first frame it is shown in; [`page`]
+//! writes them with the shapes, the meet points and the arms' motions (their primitive task
+//! over time) into the page.
 //!
 //! Wire format of the data in the page (`<script type="application/json" id="plan-data">`):
 //! [`ViewData`], serialised with serde; poses are `[x, y, z, qx, qy, qz, qw]` rounded to
@@ -21,7 +24,7 @@ use parry3d_f64::shape::SharedShape;
 use serde::Serialize;
 
 use crate::planfile::{GraspAction, PlanFile, PoseJson};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{EventAction, Scenario, ScenarioError, SolidSpec};
 use crate::validate::{ArmTimeline, PlanProblem};
 
 mod page;
@@ -64,6 +67,17 @@ pub enum ViewError {
         rate: f64,
         /// The plan's makespan (s).
         makespan: f64,
+    },
+    /// An `obstacle_adds` entry whose scenario event does not add that obstacle (so the page
+    /// has no shape to draw for it).
+    #[error("{place}: the scenario's events[{event}] does not add obstacle '{obstacle}'")]
+    NotAnObstacleEvent {
+        /// Where in the plan file (`obstacle_adds[0]`).
+        place: String,
+        /// The event index given.
+        event: usize,
+        /// The obstacle id given.
+        obstacle: String,
     },
     /// The plan does not fit the scenario or holds bad values; `place` is where in the plan.
     #[error("{place}: {problem}")]
@@ -184,6 +198,10 @@ pub struct BodyData {
     pub pose: Option<[f64; 7]>,
     /// Else its index among the moving bodies ([`ViewData::poses`]).
     pub track: Option<usize>,
+    /// The first frame it is shown in: an obstacle that a scripted `add_obstacle` event adds
+    /// at time `t` is hidden in the frames before `t` (`None`: shown in every frame; a value of
+    /// [`ViewData::frames`] or more: never shown).
+    pub shown_from: Option<usize>,
 }
 
 /// A robot arm.
@@ -420,6 +438,22 @@ struct BaseMoveAt {
     bases: Vec<(usize, Isometry3<f64>)>,
 }
 
+/// An object put elsewhere by a scripted event: from `t` on, while no arm holds it.
+#[derive(Debug, Clone, Copy)]
+struct ObjectMoveAt {
+    t: f64,
+    object: usize,
+    pose: Isometry3<f64>,
+}
+
+/// An obstacle a scripted event adds (the scenario's `events[event]`), there from `t` on.
+#[derive(Debug, Clone)]
+struct ObstacleAt {
+    t: f64,
+    event: usize,
+    solid: SolidSpec,
+}
+
 /// The plan checked against the scenario, resolved to indices.
 struct Checked<'a> {
     timelines: Vec<ArmTimeline<'a>>,
@@ -427,6 +461,20 @@ struct Checked<'a> {
     events: Vec<Event>,
     /// Sorted by time (stable).
     base_moves: Vec<BaseMoveAt>,
+    /// Sorted by time (stable).
+    object_moves: Vec<ObjectMoveAt>,
+    /// One per event (its earliest time), in the plan's order.
+    obstacles: Vec<ObstacleAt>,
+}
+
+/// Slack when comparing a frame's time with a scripted event's (the validator's).
+const TIME_TOL: f64 = 1e-9;
+
+/// The first frame whose time is `t` or later (`frames` when none is).
+fn first_frame_at(t: f64, rate: f64, makespan: f64, frames: usize) -> usize {
+    (0..frames)
+        .find(|&k| (k as f64 / rate).min(makespan) >= t - TIME_TOL)
+        .unwrap_or(frames)
 }
 
 fn pose_of(place: impl FnOnce() -> String, p: &PoseJson) -> Result<Isometry3<f64>, ViewError> {
@@ -536,6 +584,41 @@ fn check<'a>(
         base_moves.push(BaseMoveAt { t, bases });
     }
     base_moves.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut object_moves = Vec::with_capacity(plan.object_moves.len());
+    for (i, m) in plan.object_moves.iter().enumerate() {
+        let t = time_of(|| format!("object_moves[{i}].t"), m.t)?;
+        let obj = object(&|| format!("object_moves[{i}].object"), &m.object)?;
+        let pose = pose_of(|| format!("object_moves[{i}].pose"), &m.pose)?;
+        object_moves.push(ObjectMoveAt {
+            t,
+            object: obj,
+            pose,
+        });
+    }
+    object_moves.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut obstacles: Vec<ObstacleAt> = Vec::with_capacity(plan.obstacle_adds.len());
+    for (i, a) in plan.obstacle_adds.iter().enumerate() {
+        let t = time_of(|| format!("obstacle_adds[{i}].t"), a.t)?;
+        match scenario.events.get(a.event).map(|e| &e.action) {
+            Some(EventAction::AddObstacle(solid)) if solid.id == a.obstacle => {
+                match obstacles.iter_mut().find(|o| o.event == a.event) {
+                    Some(o) => o.t = o.t.min(t),
+                    None => obstacles.push(ObstacleAt {
+                        t,
+                        event: a.event,
+                        solid: solid.clone(),
+                    }),
+                }
+            }
+            _ => {
+                return Err(ViewError::NotAnObstacleEvent {
+                    place: format!("obstacle_adds[{i}]"),
+                    event: a.event,
+                    obstacle: a.obstacle.clone(),
+                });
+            }
+        }
+    }
     for (i, task) in plan.tasks.iter().enumerate() {
         for (k, m) in task.meet_points.iter().enumerate() {
             let place = || format!("tasks[{i}].meet_points[{k}]");
@@ -551,6 +634,8 @@ fn check<'a>(
         timelines,
         events,
         base_moves,
+        object_moves,
+        obstacles,
     })
 }
 
@@ -596,6 +681,7 @@ pub fn frames(
                     shapes: Vec::new(),
                     pose: None,
                     track: Some(tracks),
+                    shown_from: None,
                 });
                 tracks += 1;
             }
@@ -616,6 +702,21 @@ pub fn frames(
             shapes: vec![placed(&shape, &inner)],
             pose: Some(to_array(&o.pose)),
             track: None,
+            shown_from: None,
+        });
+    }
+    // Obstacles added by scripted events: hidden until their time.
+    for a in &checked.obstacles {
+        let o = &a.solid;
+        let (shape, inner) = o.geometry.to_parry()?;
+        bodies.push(BodyData {
+            name: o.id.clone(),
+            kind: BodyKind::Obstacle,
+            arm: None,
+            shapes: vec![placed(&shape, &inner)],
+            pose: Some(to_array(&o.pose)),
+            track: None,
+            shown_from: Some(first_frame_at(a.t, rate, makespan, frames)),
         });
     }
     for o in &scenario.objects {
@@ -627,6 +728,7 @@ pub fn frames(
             shapes: vec![placed(&shape, &inner)],
             pose: None,
             track: Some(tracks),
+            shown_from: None,
         });
         tracks += 1;
     }
@@ -638,7 +740,7 @@ pub fn frames(
         .iter()
         .map(|o| Whereabouts::Resting(o.solid.pose))
         .collect();
-    let (mut next_event, mut next_move) = (0, 0);
+    let (mut next_event, mut next_move, mut next_object_move) = (0, 0, 0);
     let mut q = Vec::new();
     // The tool pose of robot `ri` at `t`, its base where the scene has it.
     let tool_at = |scene: &Scene, ri: usize, t: f64, q: &mut Vec<f64>| {
@@ -646,15 +748,36 @@ pub fn frames(
         checked.timelines[ri].at(t, q);
         Ok::<_, ViewError>(scene.link_pose(&r.id, q, &r.tip_link)? * r.tool)
     };
+    /// What changes the world next.
+    #[derive(Clone, Copy)]
+    enum Next {
+        Base,
+        ObjectMove,
+        Grasp,
+    }
     for k in 0..frames {
         let t = (k as f64 / rate).min(makespan);
-        // Base moves and grasp events up to t, in time order (a base moves while every arm
-        // stands still, so an event just before it sees the old bases).
+        // Base moves, scripted object moves and grasp events up to t, in time order; at one
+        // instant in that order, as the validator replays them (a base moves while every arm
+        // stands still, so an event just before it sees the old bases; a scripted move comes
+        // before the step that follows it).
         loop {
-            let event_t = checked.events.get(next_event).map(|e| e.t);
-            let move_t = checked.base_moves.get(next_move).map(|m| m.t);
-            match (event_t, move_t) {
-                (Some(te), tm) if te <= t && tm.is_none_or(|tm| te < tm) => {
+            let due = [
+                checked.base_moves.get(next_move).map(|m| (m.t, Next::Base)),
+                checked
+                    .object_moves
+                    .get(next_object_move)
+                    .map(|m| (m.t, Next::ObjectMove)),
+                checked.events.get(next_event).map(|e| (e.t, Next::Grasp)),
+            ]
+            .into_iter()
+            .flatten()
+            .filter(|(te, _)| *te <= t + TIME_TOL)
+            // `min_by` keeps the first of equals: the order above breaks ties.
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+            match due {
+                None => break,
+                Some((_, Next::Grasp)) => {
                     let e = checked.events[next_event];
                     next_event += 1;
                     match (e.action, objects[e.object]) {
@@ -679,13 +802,20 @@ pub fn frames(
                         (GraspAction::Detach, _) => {}
                     }
                 }
-                (_, Some(tm)) if tm <= t => {
+                Some((_, Next::ObjectMove)) => {
+                    let m = checked.object_moves[next_object_move];
+                    next_object_move += 1;
+                    // A held object stays in the hand (the validator reports such a move).
+                    if let Whereabouts::Resting(_) = objects[m.object] {
+                        objects[m.object] = Whereabouts::Resting(m.pose);
+                    }
+                }
+                Some((_, Next::Base)) => {
                     for (ri, pose) in &checked.base_moves[next_move].bases {
                         scene.set_base_pose(&scenario.robots[*ri].id, *pose)?;
                     }
                     next_move += 1;
                 }
-                _ => break,
             }
         }
         for (ri, r) in scenario.robots.iter().enumerate() {
@@ -875,5 +1005,156 @@ mod tests {
             serde_json::from_str(&html[start + "id=\"plan-data\">".len()..end]).unwrap();
         assert_eq!(json["scenario"], "</script><b>");
         assert!(html.contains("<title>relay view — &lt;/script&gt;&lt;b&gt;</title>"));
+    }
+
+    /// The planar run cell of `tests/data/run_planar.toml` with two scripted events whose
+    /// times and poses are written here: the item moved to (0.9, 0.1, 0) at 0.5 s, a ball of
+    /// 3 cm added at (0.5, 0.5, 0) at 1.25 s.
+    fn cell_with_events() -> Scenario {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/run_planar.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let text = format!(
+            "{text}\n[[events]]\ntime = 0.5\nkind = \"move_object\"\ntarget = \"o\"\n\
+             pose = {{ xyz = [0.9, 0.1, 0.0] }}\n\n[[events]]\ntime = 1.25\n\
+             kind = \"add_obstacle\"\nobstacle = {{ id = \"ball\", shape = \"sphere\", \
+             radius = 0.03, xyz = [0.5, 0.5, 0.0] }}\n"
+        );
+        Scenario::from_toml_str(&text, &path).unwrap()
+    }
+
+    fn plan_of(s: &Scenario, makespan: f64) -> PlanFile {
+        PlanFile {
+            scenario: s.name.clone(),
+            seed: 0,
+            planner: "none".into(),
+            robots: Vec::new(),
+            tasks: Vec::new(),
+            motions: Vec::new(),
+            grasp_events: Vec::new(),
+            base_moves: Vec::new(),
+            object_moves: Vec::new(),
+            obstacle_adds: Vec::new(),
+            makespan,
+            planning_time_s: 0.0,
+            stages: Default::default(),
+        }
+    }
+
+    #[test]
+    fn scripted_object_moves_and_added_obstacles_appear_at_their_times_only() {
+        use crate::planfile::{GraspEvent, ObjectMove, ObstacleAdd};
+        use kinematics::Kinematics;
+        let s = cell_with_events();
+        let EventAction::MoveObject { pose, .. } = &s.events[0].action else {
+            panic!("events[0] moves the item");
+        };
+        let mut plan = plan_of(&s, 3.0);
+        // What `relay run` writes for the two events (their times: the scenario's).
+        plan.object_moves.push(ObjectMove {
+            t: 0.5,
+            object: "o".into(),
+            pose: pose.into(),
+            event: 0,
+        });
+        plan.obstacle_adds.push(ObstacleAdd {
+            t: 1.25,
+            obstacle: "ball".into(),
+            event: 1,
+        });
+        // `right`, standing at its start, takes the item at 2 s (it jumps to the hand: no
+        // motion here); a move while it holds it (a violation for the validator) leaves it
+        // there.
+        let grasp = s.objects[0].grasps[1].1;
+        plan.grasp_events.push(GraspEvent {
+            t: 2.0,
+            arm: "right".into(),
+            object: "o".into(),
+            grasp: "north".into(),
+            tool_in_object: (&grasp).into(),
+            action: GraspAction::Attach,
+        });
+        plan.object_moves.push(ObjectMove {
+            t: 2.5,
+            object: "o".into(),
+            pose: (&Isometry3::translation(0.1, 0.1, 0.0)).into(),
+            event: 0,
+        });
+        let data = frames(&s, &plan, &ViewOptions { rate: 4.0 }).unwrap();
+        assert_eq!(data.frames, 13);
+        let body = |name: &str| data.bodies.iter().find(|b| b.name == name).unwrap();
+        let track = body("o").track.expect("the item moves");
+        let r = s.robot("right").unwrap();
+        let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
+        let held =
+            r.base * chain.forward(r.start.as_ref().unwrap()).unwrap() * r.tool * grasp.inverse();
+        let (mut before, mut moved, mut in_hand) = (0, 0, 0);
+        for k in 0..data.frames {
+            let t = k as f64 / 4.0;
+            let at = data.pose(k, track).translation.vector;
+            let want = if t < 0.5 {
+                before += 1;
+                Vector3::new(0.6, -0.2, 0.0)
+            } else if t < 2.0 {
+                moved += 1;
+                Vector3::new(0.9, 0.1, 0.0)
+            } else {
+                in_hand += 1;
+                held.translation.vector
+            };
+            assert!(
+                (at - want).norm() < 2e-4,
+                "frame {k} (t = {t}): {at:?}, not {want:?}"
+            );
+        }
+        assert_eq!((before, moved, in_hand), (2, 6, 5));
+        // The ball: at its pose, hidden before 1.25 s (frames 0-4), shown from frame 5 on.
+        let ball = body("ball");
+        assert_eq!(ball.kind, BodyKind::Obstacle);
+        assert_eq!(ball.pose, Some([0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0]));
+        assert_eq!(ball.shapes[0].shape, ShapeData::Sphere { radius: 0.03 });
+        assert_eq!(ball.shown_from, Some(5));
+        // The scenario's own obstacles (none here) and every other body: always shown.
+        assert!(
+            data.bodies
+                .iter()
+                .filter(|b| b.name != "ball")
+                .all(|b| b.shown_from.is_none())
+        );
+        // Without the plan's entries neither change is shown: the item stays at its start
+        // until the hand takes it, and the ball is not drawn.
+        plan.object_moves.clear();
+        plan.obstacle_adds.clear();
+        let data = frames(&s, &plan, &ViewOptions { rate: 4.0 }).unwrap();
+        let track = data
+            .bodies
+            .iter()
+            .find(|b| b.name == "o")
+            .unwrap()
+            .track
+            .unwrap();
+        assert!(
+            (data.pose(4, track).translation.vector - Vector3::new(0.6, -0.2, 0.0)).norm() < 2e-4
+        );
+        assert!(data.bodies.iter().all(|b| b.name != "ball"));
+    }
+
+    #[test]
+    fn an_obstacle_add_that_is_not_the_scenarios_is_refused() {
+        let s = cell_with_events();
+        let mut plan = plan_of(&s, 1.0);
+        for (event, obstacle) in [(0, "ball"), (1, "cube"), (7, "ball")] {
+            plan.obstacle_adds = vec![crate::planfile::ObstacleAdd {
+                t: 0.5,
+                obstacle: obstacle.into(),
+                event,
+            }];
+            let err = frames(&s, &plan, &ViewOptions::default()).unwrap_err();
+            assert_eq!(
+                err.to_string(),
+                format!(
+                    "obstacle_adds[0]: the scenario's events[{event}] does not add obstacle '{obstacle}'"
+                )
+            );
+        }
     }
 }

@@ -84,6 +84,8 @@
   const tracked = [];
   const armBodies = data.arms.map(() => []);
   const objectBodies = [];
+  // Bodies shown from a frame on (obstacles that scripted events add): [group, first frame].
+  const appearing = [];
   for (const b of data.bodies) {
     const m = b.kind === "link" ? armMaterials[b.arm]
       : b.kind === "object" ? objectMaterial : obstacleMaterial;
@@ -97,6 +99,7 @@
     }
     if (b.pose) setPose(group, b.pose);
     if (b.track !== null) tracked[b.track] = group;
+    if (b.shown_from !== null) appearing.push([group, b.shown_from]);
     if (b.kind === "link") armBodies[b.arm].push(group);
     if (b.kind === "object") objectBodies.push(group);
     counts[b.kind] += 1;
@@ -172,6 +175,7 @@
       const i = (frame * data.tracks + k) * 7;
       setPose(tracked[k], data.poses.slice(i, i + 7));
     }
+    for (const [group, from] of appearing) group.visible = frame >= from;
     slider.value = frame;
     el("clock").textContent = "t = " + t.toFixed(2) + " / " + data.makespan.toFixed(2) + " s";
     rows.forEach((r, arm) => { r.textContent = taskOf(arm, t); });
@@ -194,12 +198,13 @@
     return [x0, y0, x1, y1].map(Math.round);
   }
 
-  // What tests read (`chromium --dump-dom`): counts of what was built, the frame shown, where
-  // each arm and the objects are on screen, and the panel's box.
+  // What tests read (`chromium --dump-dom`): counts of what was built, the frame shown, the
+  // bodies hidden in it, where each arm and the objects are on screen, and the panel's box.
   function report(frame) {
     const panel = el("panel").getBoundingClientRect();
     el("status").textContent = JSON.stringify({
       ready: true, t: t, frame: frame, frames: data.frames, bodies: counts,
+      hidden: appearing.filter(([g]) => !g.visible).map(([g]) => g.name),
       arms: data.arms.map((a, i) => ({ id: a.id, task: taskOf(i, t), box: screenBox(armBodies[i]) })),
       objects: screenBox(objectBodies),
       panel: [panel.left, panel.top, panel.right, panel.bottom].map(Math.ceil),
