@@ -313,6 +313,69 @@ fn an_item_moved_beyond_every_reach_fails_with_the_reason() {
     assert!(stderr(&o).contains("run failed"), "{}", stderr(&o));
 }
 
+/// tests/data/run_route.toml with `[plan] route = RULE`, written where relative paths still
+/// resolve.
+fn route_cell(rule: &str) -> std::path::PathBuf {
+    let dir = repo("tests/data");
+    let text = std::fs::read_to_string(dir.join("run_route.toml"))
+        .unwrap()
+        .replace("\"../../", &format!("\"{}/../../", dir.display()))
+        .replace(
+            "\"run_route.pddl\"",
+            &format!("\"{}/run_route.pddl\"", dir.display()),
+        );
+    let marker = "route = \"fewest_handovers\"";
+    assert!(text.contains(marker));
+    temp_file(
+        &format!("run_route_{rule}.toml"),
+        &text.replace(marker, &format!("route = \"{rule}\"")),
+    )
+}
+
+#[test]
+fn a_repair_takes_the_chain_the_route_rule_prefers() {
+    // The six planar arms of planar_ssg6 (0.3 m reach) with two lamps above r6; r5's pick
+    // fails after the item is moved to where only r1 reaches, so a relay r1 -> ... -> r5
+    // repairs it. Which arms each obstacle counts for, from the scenario's bases (the test's
+    // own geometry: an obstacle counts for an arm when its centre is within the reach):
+    let s = Scenario::load(repo("tests/data/run_route.toml")).unwrap();
+    let reach = 0.12 + 0.12 + 0.06; // planar_3link_short's links
+    let under = |arm: &str| {
+        let base = s.robot(arm).unwrap().base.translation.vector;
+        s.obstacles
+            .iter()
+            .filter(|o| (o.pose.translation.vector - base).norm() < reach)
+            .count()
+    };
+    let short = ["r1", "r6", "r5"];
+    let long = ["r1", "r2", "r3", "r4", "r5"];
+    let count = |chain: &[&str]| chain.iter().map(|a| under(a)).sum::<usize>();
+    assert_eq!((count(&short), count(&long)), (2, 0));
+    for (rule, want) in [
+        ("fewest_handovers", &short[..]),
+        ("obstacle_count", &long[..]),
+        ("obstacle_volume", &long[..]),
+    ] {
+        let cell = route_cell(rule);
+        let (o, r, p) = run(cell.to_str().unwrap(), &format!("run_route_{rule}"));
+        assert!(o.status.success(), "{rule}: {}{}", stdout(&o), stderr(&o));
+        assert_eq!(r["final"]["goal"], true, "{rule}: {r:#}");
+        let steps = r["steps"].as_array().unwrap();
+        assert_eq!(steps[0]["action"], "(pick r5 o p_s)");
+        assert_eq!(steps[0]["outcome"], "repaired", "{rule}: {r:#}");
+        assert_eq!(steps[0]["arms"], serde_json::json!(want), "{rule}: {r:#}");
+        // The executed schedule holds the item in the chain's arms, in its order.
+        let holders: Vec<&str> = p["grasp_events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["action"] == "attach")
+            .map(|e| e["arm"].as_str().unwrap())
+            .collect();
+        assert_eq!(holders, want, "{rule}");
+    }
+}
+
 #[test]
 fn the_same_seed_gives_the_same_run() {
     let (_, _, a) = run(CELL, "run_seed_a");

@@ -189,6 +189,16 @@ pub struct Planned {
     pub schedule_checks: usize,
 }
 
+/// The SSG cost model of a scenario's `[plan] route` rule: what `relay plan` ranks its routes
+/// by, and `relay run` its relay chains.
+pub fn route_cost(rule: RouteRule) -> Cost<'static> {
+    match rule {
+        RouteRule::FewestHandovers => Cost::Hops,
+        RouteRule::ObstacleCount => Cost::ObstacleCount,
+        RouteRule::ObstacleVolume => Cost::ObstacleVolume,
+    }
+}
+
 /// Plans every task of `scenario`.
 pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanError> {
     let began = Instant::now();
@@ -218,11 +228,7 @@ pub fn plan(scenario: &Scenario, options: &PlanOptions) -> Result<Planned, PlanE
         &limits,
         options.seed,
     );
-    let cost = match scenario.plan.route {
-        RouteRule::FewestHandovers => Cost::Hops,
-        RouteRule::ObstacleCount => Cost::ObstacleCount,
-        RouteRule::ObstacleVolume => Cost::ObstacleVolume,
-    };
+    let cost = route_cost(scenario.plan.route);
     let mut state = initial.clone();
     let mut steps = Vec::new();
     let mut task_entries = Vec::new();

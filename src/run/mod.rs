@@ -56,8 +56,11 @@ use crate::scenario::{
 use crate::validate::{ValidateOptions, validate};
 use facts::{Facts, Names};
 
-/// Routes an arm relay tries at most (fewest arms first).
+/// Routes an arm relay tries at most (in the order of the scenario's route rule).
 const MAX_RELAY_ROUTES: usize = 6;
+/// Chains enumerated (fewest arms first) before the best [`MAX_RELAY_ROUTES`] are kept under
+/// an obstacle route rule.
+const MAX_RELAY_CANDIDATES: usize = 48;
 /// Routes whose legs are planned at most per relay.
 const MAX_PLANNED_RELAYS: usize = 3;
 /// Failed motion-planning queries allowed per action (its motions, or its relay) before it
@@ -724,7 +727,9 @@ impl<'a> Sim<'a> {
     }
 
     /// Chains of free arms from the object (where it rests, or its holder) to `end` (an
-    /// arm, or the arms reaching a point), fewest arms first.
+    /// arm, or the arms reaching a point), in the order of the scenario's `[plan] route`
+    /// rule as `relay plan` ranks its routes (the SSG's cost of the chain, then fewest arms):
+    /// fewest arms first for `fewest_handovers`.
     fn relay_chains(&self, object: usize, end: &RelayEnd) -> Result<Vec<Vec<usize>>, PlanError> {
         let world = &self.cx.world;
         let id = &self.scenario.objects[object].solid.id;
@@ -762,16 +767,25 @@ impl<'a> Sim<'a> {
                     .collect()
             })
             .collect();
+        // Under an obstacle rule a longer chain may cost less: enumerate more, rank, keep the
+        // best.
+        let cost = crate::pipeline::route_cost(self.scenario.plan.route);
+        let ranked = self.scenario.plan.route != crate::scenario::RouteRule::FewestHandovers;
+        let wanted = if ranked {
+            MAX_RELAY_CANDIDATES
+        } else {
+            MAX_RELAY_ROUTES
+        };
         // Breadth-first enumeration of simple paths, shortest first.
         let mut out = Vec::new();
         let mut frontier: Vec<Vec<usize>> = starts.iter().map(|&s| vec![s]).collect();
-        while !frontier.is_empty() && out.len() < MAX_RELAY_ROUTES {
+        while !frontier.is_empty() && out.len() < wanted {
             let mut next = Vec::new();
             for path in frontier {
                 let last = *path.last().expect("non-empty");
                 if goal(last) {
                     out.push(path.clone());
-                    if out.len() == MAX_RELAY_ROUTES {
+                    if out.len() == wanted {
                         break;
                     }
                 }
@@ -787,6 +801,25 @@ impl<'a> Sim<'a> {
                 }
             }
             frontier = next;
+        }
+        if ranked {
+            // The SSG's cost of each chain (ssg::SharedSpaceGraph::sequence_cost, the measure
+            // of relay plan's routes); a stable sort keeps fewer arms first among equals.
+            let arms = &self.graph.arms;
+            let mut costed: Vec<(f64, Vec<usize>)> = out
+                .into_iter()
+                .map(|c| {
+                    let ids: Vec<ssg::ArmId> = c.iter().map(|&r| arms[r].id).collect();
+                    let k = self.graph.graph.sequence_cost(&ids, &cost);
+                    (k.unwrap_or(f64::INFINITY), c)
+                })
+                .collect();
+            costed.sort_by(|a, b| a.0.total_cmp(&b.0));
+            out = costed
+                .into_iter()
+                .take(MAX_RELAY_ROUTES)
+                .map(|(_, c)| c)
+                .collect();
         }
         Ok(out)
     }

@@ -221,6 +221,48 @@ impl SharedSpaceGraph {
             .collect())
     }
 
+    /// The cost of the arm sequence `arms` under `cost`: the arm cost of each arm it lists
+    /// plus the handover cost of each consecutive pair, the measure [`least_cost`] and
+    /// [`k_best`] minimise (a returned route's [`Route::cost`]). An arm listed twice (a regrasp:
+    /// the holder hands the object on and takes it back) counts twice. `None` when an arm is
+    /// not in the graph, two consecutive arms share no workspace, or a cost is negative or
+    /// not finite.
+    ///
+    /// [`least_cost`]: Self::least_cost
+    /// [`k_best`]: Self::k_best
+    ///
+    /// ```
+    /// use ssg::{Arm, ArmId, Cost, Obstacle, SharedSpaceGraph};
+    /// use nalgebra::Point3;
+    /// let g = SharedSpaceGraph::build(
+    ///     [
+    ///         Arm::reach_sphere(0, [0.0, 0.0, 0.0], 0.5).unwrap(),
+    ///         Arm::reach_sphere(1, [0.8, 0.0, 0.0], 0.5).unwrap(),
+    ///     ],
+    ///     [Obstacle::new(Point3::new(0.8, 0.1, 0.0), 0.05).unwrap()],
+    /// )
+    /// .unwrap();
+    /// let (a, b) = (ArmId(0), ArmId(1));
+    /// assert_eq!(g.sequence_cost(&[a, b], &Cost::Hops), Some(1.0));
+    /// assert_eq!(g.sequence_cost(&[a, b], &Cost::ObstacleCount), Some(1.0));
+    /// assert_eq!(g.sequence_cost(&[a, b, a], &Cost::ObstacleCount), Some(1.0));
+    /// assert_eq!(g.sequence_cost(&[a, ArmId(7)], &Cost::Hops), None);
+    /// ```
+    pub fn sequence_cost(&self, arms: &[ArmId], cost: &Cost<'_>) -> Option<f64> {
+        let ok = |v: f64| (v.is_finite() && v >= 0.0).then_some(v);
+        let mut total = 0.0;
+        for (i, id) in arms.iter().enumerate() {
+            let arm = self.arm(*id)?;
+            total += ok(cost.arm_cost(arm))?;
+            if i > 0 {
+                let prev = self.arm(arms[i - 1])?;
+                let shared = self.shared_region(arms[i - 1], *id)?;
+                total += ok(cost.handover_cost(prev, arm, shared))?;
+            }
+        }
+        Some(total)
+    }
+
     /// `ArmSet_init` and `ArmSet_goal` as nodes, or the reason one is empty.
     fn endpoints(
         &self,

@@ -191,6 +191,34 @@ proptest! {
         }
     }
 
+    /// `sequence_cost` of every sequence is its brute-force cost, and of every returned route
+    /// the route's cost, under every cost model; a sequence with a pair that shares no
+    /// workspace has none.
+    #[test]
+    fn sequence_cost_is_the_cost_the_queries_minimise(c in case()) {
+        let g = graph(&c);
+        for cost in costs() {
+            for (arms, want) in all_sequences(&g, &c, &cost) {
+                let got = g.sequence_cost(&arms, &cost).unwrap();
+                prop_assert!((got - want).abs() <= 1e-9 * (1.0 + want), "{:?} {:?}: {} vs {}", cost, arms, got, want);
+            }
+            if let Ok(rs) = g.k_best(&c.from, &c.to, &cost, 4) {
+                for r in rs {
+                    let got = g.sequence_cost(&r.arms, &cost).unwrap();
+                    prop_assert!((got - r.cost).abs() <= 1e-9 * (1.0 + r.cost), "{:?}: {} vs {}", cost, got, r.cost);
+                }
+            }
+        }
+        let ids = g.arm_ids();
+        for &a in &ids {
+            for &b in &ids {
+                if a != b && g.shared_region(a, b).is_none() {
+                    prop_assert_eq!(g.sequence_cost(&[a, b], &Cost::Hops), None);
+                }
+            }
+        }
+    }
+
     /// Moving bases one at a time (incremental D-SSG update) gives the same graph as
     /// rebuilding from scratch: edges, overlaps and obstacle figures.
     #[test]
