@@ -276,19 +276,22 @@ impl ScenarioGraph {
         reaches: &Reaches,
         step: usize,
     ) -> Result<ScenarioGraph, ScenarioError> {
-        Self::build_with(scenario, world, reaches, step, &|id| {
+        Self::build_with(scenario, world, reaches, step, &[], &|id| {
             world.base_pose_at(id, step)
         })
     }
 
-    /// The graph with every base where `state` has it (a base moved by a scripted event).
+    /// The graph with every base where `state` has it (a base moved by a scripted event) and
+    /// the obstacles scripted events have `added` besides the scenario's (in the SSG's
+    /// obstacle costs, after the scenario's).
     pub fn build_in(
         scenario: &Scenario,
         world: &Arc<World>,
         reaches: &Reaches,
         state: &motion::scene::State,
+        added: &[crate::scenario::SolidSpec],
     ) -> Result<ScenarioGraph, ScenarioError> {
-        Self::build_with(scenario, world, reaches, 0, &|id| {
+        Self::build_with(scenario, world, reaches, 0, added, &|id| {
             state.base_pose(world, id)
         })
     }
@@ -298,6 +301,7 @@ impl ScenarioGraph {
         world: &Arc<World>,
         reaches: &Reaches,
         step: usize,
+        added: &[crate::scenario::SolidSpec],
         base_of: &dyn Fn(&str) -> Result<Isometry3<f64>, motion::scene::SceneError>,
     ) -> Result<ScenarioGraph, ScenarioError> {
         let _ = world;
@@ -330,10 +334,16 @@ impl ScenarioGraph {
         let obstacles = scenario
             .obstacles
             .iter()
+            .chain(added)
             .enumerate()
             .map(|(i, o)| {
                 let (c, r) = bounding_sphere(&o.geometry, &o.pose);
-                Obstacle::new(c, r).map_err(|e| err(scenario, &format!("obstacles[{i}]"), e))
+                let place = if i < scenario.obstacles.len() {
+                    format!("obstacles[{i}]")
+                } else {
+                    format!("events (obstacle '{}')", o.id)
+                };
+                Obstacle::new(c, r).map_err(|e| err(scenario, &place, e))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let graph =

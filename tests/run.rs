@@ -377,6 +377,56 @@ fn a_repair_takes_the_chain_the_route_rule_prefers() {
 }
 
 #[test]
+fn obstacles_added_by_events_count_in_the_repairs_route_cost() {
+    // The cell above under obstacle_count, with three more lamps added by events at the step
+    // the item moves, one above each of r2, r3 and r4 (0.2 m over its base: within its reach
+    // only, out of every arm's plane). By the test's own count the long chain now crosses 3
+    // lamps and the short one 2, so the repair takes the short chain — it would take the long
+    // one if the added lamps were left out of the cost (the previous test).
+    let s = Scenario::load(repo("tests/data/run_route.toml")).unwrap();
+    let lamps = [("lamp_r2", "r2"), ("lamp_r3", "r3"), ("lamp_r4", "r4")];
+    let reach = 0.12 + 0.12 + 0.06;
+    let mut events = String::new();
+    let mut added = Vec::new();
+    for (id, arm) in lamps {
+        let b = s.robot(arm).unwrap().base.translation.vector;
+        let at = Vector3::new(b.x, b.y, b.z + 0.2);
+        added.push(at);
+        events += &format!(
+            "[[events]]\nstep = 1\nkind = \"add_obstacle\"\nobstacle = {{ id = \"{id}\", shape = \"sphere\", radius = 0.02, xyz = [{}, {}, {}] }}\n\n",
+            at.x, at.y, at.z
+        );
+    }
+    let under = |arm: &str| {
+        let base = s.robot(arm).unwrap().base.translation.vector;
+        s.obstacles
+            .iter()
+            .map(|o| o.pose.translation.vector)
+            .chain(added.iter().copied())
+            .filter(|c| (c - base).norm() < reach)
+            .count()
+    };
+    let short = ["r1", "r6", "r5"];
+    let long = ["r1", "r2", "r3", "r4", "r5"];
+    let count = |chain: &[&str]| chain.iter().map(|a| under(a)).sum::<usize>();
+    assert_eq!((count(&short), count(&long)), (2, 3));
+    let cell = route_cell("obstacle_count");
+    let text = std::fs::read_to_string(&cell)
+        .unwrap()
+        .replace("[pddl]\n", &format!("{events}[pddl]\n"));
+    assert!(text.contains("lamp_r3"));
+    let cell = temp_file("run_route_added.toml", &text);
+    let (o, r, p) = run(cell.to_str().unwrap(), "run_route_added");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["final"]["goal"], true, "{r:#}");
+    let steps = r["steps"].as_array().unwrap();
+    assert_eq!(steps[0]["action"], "(pick r5 o p_s)");
+    assert_eq!(steps[0]["outcome"], "repaired", "{r:#}");
+    assert_eq!(steps[0]["arms"], serde_json::json!(short), "{r:#}");
+    assert_eq!(p["obstacle_adds"].as_array().unwrap().len(), 3, "{p:#}");
+}
+
+#[test]
 fn the_same_seed_gives_the_same_run() {
     let (_, _, a) = run(CELL, "run_seed_a");
     let (_, _, b) = run(CELL, "run_seed_b");

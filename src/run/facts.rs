@@ -440,7 +440,7 @@ mod tests {
         let mut state = s.initial_state(&world).unwrap();
         let limits = timing_limits(s, &world).unwrap();
         let reaches = Reaches::estimate(s, &world).unwrap();
-        let graph = ScenarioGraph::build_in(s, &world, &reaches, &state).unwrap();
+        let graph = ScenarioGraph::build_in(s, &world, &reaches, &state, &[]).unwrap();
         let mut cx = Context::new(s, &world, graph.arms.clone(), &s.planner, &limits, 0);
         let spec = s.pddl.as_ref().unwrap();
         let names: Vec<String> = ["left", "right", "o", "b"].map(String::from).to_vec();
@@ -468,7 +468,7 @@ mod tests {
             );
             // As relay run does after a move_base event: the SSG's arms where the bases are.
             let reaches = Reaches::estimate(&s, &world).unwrap();
-            cx.arms = ScenarioGraph::build_in(&s, &world, &reaches, state)
+            cx.arms = ScenarioGraph::build_in(&s, &world, &reaches, state, &[])
                 .unwrap()
                 .arms;
             facts.bases_moved(&[1]);

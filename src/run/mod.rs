@@ -437,6 +437,8 @@ struct Sim<'a> {
     /// that arm's base moves or the static world changes. An empty place's reach is computed
     /// for any object shape; the failure shows the one that goes there cannot.
     learned: Vec<(GroundAtom, usize)>,
+    /// The obstacles scripted events have added so far (the SSG's obstacle costs count them).
+    added: Vec<crate::scenario::SolidSpec>,
 }
 
 /// What orders the executed actions on the clock: taskplan's interference rule over the
@@ -980,6 +982,7 @@ impl<'a> Sim<'a> {
                     self.cx.touch_worlds.clear();
                     self.facts.world_changed();
                     self.learned.clear();
+                    self.added.push(solid.clone());
                     self.graph = self.graph_now()?;
                     self.cx.arms = self.graph.arms.clone();
                     added = Some((w, solid.id.clone()));
@@ -1014,6 +1017,7 @@ impl<'a> Sim<'a> {
             &self.cx.world,
             &self.reaches,
             &self.state,
+            &self.added,
         )?)
     }
 
@@ -1356,7 +1360,7 @@ pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<Vec<usize>>>, RunError
     }
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
-    let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
+    let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial, &[])?;
     let config = scenario.planner.clone();
     let mut cx = Context::new(
         scenario,
@@ -1447,7 +1451,7 @@ impl Probe {
         let state = scenario.initial_state(&world)?;
         let limits = chain::timing_limits(scenario, &world)?;
         let reaches = Reaches::estimate(scenario, &world)?;
-        let arms = ScenarioGraph::build_in(scenario, &world, &reaches, &state)?.arms;
+        let arms = ScenarioGraph::build_in(scenario, &world, &reaches, &state, &[])?.arms;
         Ok(Probe {
             scenario: scenario.clone(),
             world,
@@ -1465,7 +1469,7 @@ impl Probe {
             .map_err(PlanError::from)?;
         let reaches = Reaches::estimate(&self.scenario, &self.world)?;
         self.arms =
-            ScenarioGraph::build_in(&self.scenario, &self.world, &reaches, &self.state)?.arms;
+            ScenarioGraph::build_in(&self.scenario, &self.world, &reaches, &self.state, &[])?.arms;
         Ok(())
     }
 
@@ -1592,7 +1596,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
     }
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
-    let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial)?;
+    let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial, &[])?;
     let cx = Context::new(
         scenario,
         &world,
@@ -1629,6 +1633,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
         timing: None,
         spans: Vec::new(),
         learned: Vec::new(),
+        added: Vec::new(),
     };
     let sim = RefCell::new(sim);
     // Step-0 events happen before planning; then every place must be reachable by some arm.
