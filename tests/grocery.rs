@@ -5,13 +5,15 @@
 mod common;
 
 use common::*;
+use kinematics::Kinematics;
+use relay::scenario::Scenario;
 use serde_json::Value;
 
 const CELL: &str = "scenarios/grocery/grocery.toml";
 
-/// Runs `relay run` on `scenario`; returns the output and the report, after `relay validate`
-/// accepted the executed schedule.
-fn run_validated(scenario: &str, name: &str) -> (std::process::Output, Value) {
+/// Runs `relay run` on `scenario`; returns the output, the report and the executed schedule
+/// (plan file), after `relay validate` accepted it.
+fn run_validated(scenario: &str, name: &str) -> (std::process::Output, Value, Value) {
     let report = temp_file(&format!("{name}.report.json"), "");
     let plan = temp_file(&format!("{name}.plan.json"), "");
     let o = relay(&[
@@ -25,7 +27,42 @@ fn run_validated(scenario: &str, name: &str) -> (std::process::Output, Value) {
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let v = relay(&["validate", scenario, plan.to_str().unwrap()]);
     assert!(v.status.success(), "{}{}", stdout(&v), stderr(&v));
-    (o, r)
+    let p: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    (o, r, p)
+}
+
+/// The arm's joints at `t` from the plan's motions (resting between them).
+fn q_at(plan: &Value, arm: &str, t: f64, start: &[f64]) -> Vec<f64> {
+    let mut q = start.to_vec();
+    for m in plan["motions"].as_array().unwrap() {
+        if m["arm"] != arm || m["start"].as_f64().unwrap() > t + 1e-12 {
+            continue;
+        }
+        for s in m["trajectory"].as_array().unwrap() {
+            if s["t"].as_f64().unwrap() <= t + 1e-12 {
+                q = serde_json::from_value(s["q"].clone()).unwrap();
+            }
+        }
+    }
+    q
+}
+
+/// Where the grasp event `ev` (a detach) leaves its object: the arm's tool pose there (KDL
+/// FK of the test's own, the arm's fixed base) times the inverse of its grasp.
+fn released_at(s: &Scenario, plan: &Value, ev: &Value) -> nalgebra::Vector3<f64> {
+    let arm = ev["arm"].as_str().unwrap();
+    let r = s.robot(arm).unwrap();
+    let q = q_at(
+        plan,
+        arm,
+        ev["t"].as_f64().unwrap(),
+        r.start.as_ref().unwrap(),
+    );
+    let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
+    let tool = r.base * chain.forward(&q).unwrap() * r.tool;
+    (tool * pose(&ev["tool_in_object"]).inverse())
+        .translation
+        .vector
 }
 
 fn generate(objects: &str, change: &str, seed: &str, dir: &std::path::Path) -> String {
@@ -47,7 +84,7 @@ fn generate(objects: &str, change: &str, seed: &str, dir: &std::path::Path) -> S
 
 #[test]
 fn grocery_2_runs_on_the_four_arm_cell_and_its_schedule_is_valid() {
-    let (o, r) = run_validated(CELL, "grocery2");
+    let (o, r, _) = run_validated(CELL, "grocery2");
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     assert_eq!(r["outcome"], "goal_reached", "{r:#}");
     assert_eq!(r["final"]["goal"], true);
@@ -83,7 +120,7 @@ fn a_seeded_problem_of_each_change_kind_is_repaired_and_validated() {
         // The change is a scripted event before the first action.
         let events = text.matches("[[events]]").count();
         assert_eq!(events, if change == "both" { 2 } else { 1 }, "{change}");
-        let (o, r) = run_validated(&scenario, &format!("grocery-{change}"));
+        let (o, r, _) = run_validated(&scenario, &format!("grocery-{change}"));
         assert!(o.status.success(), "{change}: {}{}", stdout(&o), stderr(&o));
         assert_eq!(r["outcome"], "goal_reached", "{change}: {r:#}");
         // The change reached the repair branch: some step repaired or re-planned.
@@ -123,4 +160,93 @@ fn the_generator_is_deterministic_and_refuses_bad_requests() {
         assert_eq!(o.status.code(), Some(2), "{}{}", stdout(&o), stderr(&o));
         assert!(stderr(&o).contains(want), "{}", stderr(&o));
     }
+}
+
+/// `relay gen grocery --objects 11 --change both --seed 1`: the item moved where only
+/// lrmate_rarm takes it, and only by a top grasp (the side grasps are blocked there), and no
+/// taker has a meet point with that grasp, so neither the task plan's handover nor any relay
+/// from the holder runs (the run failed so before the put-down regrasp, RESULTS.md). The
+/// regrasp repairs it: the holder puts the item down at a free place and an arm takes it
+/// again there with another grasp. Checked from the plan file alone: the put-down (a detach
+/// whose next grasp event is an attach, not a handover's) leaves the item at a place of
+/// `[pddl.places]` where no other item stands (KDL FK of the test's own), and the attach
+/// after it uses another grasp than the detach.
+#[test]
+fn a_top_grasp_no_taker_meets_is_put_down_at_a_free_place_and_taken_another_way() {
+    let dir = temp_file("grocery-marker", "").with_file_name("grocery-regrasp");
+    let scenario = generate("11", "both", "1", &dir);
+    let (o, r, plan) = run_validated(&scenario, "grocery-regrasp");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["outcome"], "goal_reached", "{r:#}");
+    assert_eq!(r["final"]["valid"], true, "{r:#}");
+    // The branch was taken: a repaired step says so (the counted branch).
+    let steps = r["steps"].as_array().unwrap();
+    let repaired: Vec<&Value> = steps.iter().filter(|s| !s["regrasp"].is_null()).collect();
+    assert_eq!(repaired.len(), 1, "{r:#}");
+    assert_eq!(repaired[0]["outcome"], "repaired", "{r:#}");
+    let reported = &repaired[0]["regrasp"];
+
+    // The independent oracle: the plan file and the scenario.
+    let s = Scenario::load(std::path::Path::new(&scenario)).unwrap();
+    let spec = s.pddl.as_ref().unwrap();
+    let events = plan["grasp_events"].as_array().unwrap();
+    let item = events[0]["object"].as_str().unwrap().to_owned();
+    assert!(
+        events.iter().all(|e| e["object"] == item.as_str()),
+        "only the target moves"
+    );
+    // A put-down: a release that leaves no arm holding the item, with a grasp after it (at a
+    // handover the taker takes hold before the giver lets go).
+    let mut holders = std::collections::BTreeSet::new();
+    let mut put_downs = Vec::new();
+    for (k, e) in events.iter().enumerate() {
+        let arm = e["arm"].as_str().unwrap();
+        if e["action"] == "attach" {
+            holders.insert(arm);
+        } else {
+            assert!(
+                holders.remove(arm),
+                "{arm} lets go of what it does not hold"
+            );
+            if let (true, Some(next)) = (holders.is_empty(), events.get(k + 1)) {
+                assert_eq!(next["action"], "attach");
+                put_downs.push((e, next));
+            }
+        }
+    }
+    assert_eq!(put_downs.len(), 1, "{plan:#}");
+    let (down, up) = put_downs[0];
+    assert_ne!(down["grasp"], up["grasp"], "taken again another way");
+    assert_eq!(down["arm"], reported["arm"]);
+    assert_eq!(down["grasp"], reported["grasp"]);
+    assert_eq!(up["arm"], reported["picker"]);
+    assert_eq!(up["grasp"], reported["picker_grasp"]);
+    let at = released_at(&s, &plan, down);
+    let near = |p: &nalgebra::Isometry3<f64>, x: &nalgebra::Vector3<f64>| {
+        (p.translation.vector.xy() - x.xy()).norm() < spec.tolerance
+    };
+    let (place, pose) = spec
+        .places
+        .iter()
+        .find(|(_, p)| near(p, &at))
+        .unwrap_or_else(|| panic!("released at {at:?}, at no place"));
+    assert_eq!(place, reported["place"].as_str().unwrap());
+    let height = at.z - pose.translation.z;
+    assert!(
+        height > 0.0 && height < 0.15,
+        "standing on the table: {height}"
+    );
+    // Free: no other item stands there (they never move here), and it is not the goal.
+    for o in s.objects.iter().filter(|o| o.solid.id != item) {
+        assert!(
+            !near(pose, &o.solid.pose.translation.vector),
+            "{} is at {place}",
+            o.solid.id
+        );
+    }
+    let text = std::fs::read_to_string(&scenario).unwrap();
+    assert!(
+        !text.contains(&format!("to {place}.")),
+        "the goal place: {place}"
+    );
 }

@@ -21,8 +21,11 @@
 //!   motions fail, an arm relay brings about what the step was for — the object into the
 //!   acting arm's hand (pick, the taker's for a handover) or onto the place (place) — from
 //!   where the object is now, through a chain of free arms of the SSG (fewest handovers
-//!   first), every leg planned on geometry. Without a relay: re-plan from the current world;
-//!   if that fails, the run stops with the reason.
+//!   first), every leg planned on geometry. When an arm holds the object and no relay from
+//!   it runs (its grasp leaves no meet point, no place to put it with): the put-down
+//!   regrasp — the holder puts the object down at a free place it reaches, goes home, and a
+//!   relay takes it from there (any arm, any grasp). Without either: re-plan from the
+//!   current world; if that fails, the run stops with the reason.
 //! - At the end: the goal checked in the geometric world, and the executed schedule written
 //!   as a plan file and replayed by the independent validator.
 pub(crate) mod facts;
@@ -49,7 +52,7 @@ use crate::graph::{Reaches, ScenarioGraph};
 use crate::pipeline::chain::{self, Context, Finish, Grasp, LegFailure};
 use crate::pipeline::schedule::{NO_ARM, Step, StepKind};
 use crate::pipeline::{PlanError, PlanOptions, TaskInfo, schedule_and_assemble};
-use crate::planfile::{PlanFile, Stages};
+use crate::planfile::{GraspAction, PlanFile, Stages};
 use crate::scenario::{
     ActionMotion, EventAction, EventTime, GeoTest, PddlSpec, Role, Scenario, ScenarioError,
 };
@@ -63,6 +66,23 @@ const MAX_PLANNED_RELAYS: usize = 3;
 /// Failed motion-planning queries allowed per action (its motions, or its relay) before it
 /// is given up: each can take the planner's whole time limit.
 const MAX_FAILED_QUERIES: usize = 4;
+/// Free places a put-down regrasp tries at most per action.
+const MAX_REGRASP_PLACES: usize = 3;
+/// Turns about a place's vertical (rad) an object may be put down with for a regrasp, in
+/// the order tried: unturned, then a quarter turn either way, half, and the eighths.
+const REGRASP_TURNS: [f64; 8] = [
+    0.0,
+    std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    std::f64::consts::PI,
+    std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_4,
+    3.0 * std::f64::consts::FRAC_PI_4,
+    -3.0 * std::f64::consts::FRAC_PI_4,
+];
+/// A grasp takes the object "another way" when its approach axis is more than 45 degrees
+/// from the held grasp's (the cosine).
+const REGRASP_AXIS_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
 /// Why `relay run` could not run.
 #[derive(Debug, thiserror::Error)]
@@ -149,6 +169,28 @@ pub struct StepReport {
     /// Why it was repaired, re-planned or failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub why: Option<String>,
+    /// The put-down regrasp that repaired it, if one did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub regrasp: Option<Regrasp>,
+}
+
+/// A put-down regrasp that repaired a step: the arm holding the object put it down at a free
+/// place, and the relay took it from there.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Regrasp {
+    /// The arm that held the object and put it down.
+    pub arm: String,
+    /// The grasp it held the object with.
+    pub grasp: String,
+    /// The free place (of `[pddl.places]`) it put the object down at.
+    pub place: String,
+    /// How far the object was turned about the place's vertical from where it stands
+    /// there (degrees; 0: as the place stands it).
+    pub turn_deg: f64,
+    /// The arm that took the object up again there.
+    pub picker: String,
+    /// The grasp that arm took it with.
+    pub picker_grasp: String,
 }
 
 /// Totals of a run.
@@ -791,30 +833,36 @@ impl<'a> Sim<'a> {
         Ok(out)
     }
 
-    /// An arm relay bringing about what `step` was for. `Ok(Some(arms))` when one worked.
-    fn relay(&mut self, step: &PddlStep) -> Result<Result<Vec<usize>, String>, PlanError> {
+    /// What a relay for `step` must bring about: its object, where the object must end (an
+    /// arm's hand or a place) and how the last arm finishes; `Err(why)` for an action that
+    /// has none.
+    fn relay_goal(&self, step: &PddlStep) -> Result<(usize, RelayEnd, Finish), String> {
         let Some(r) = self.resolve(step) else {
-            return Ok(Err("no motion mapping".into()));
+            return Err("no motion mapping".into());
         };
-        let (object, end, finish) = match r.motion {
-            ActionMotion::None => return Ok(Err("a symbolic action has no relay".into())),
+        match r.motion {
+            ActionMotion::None => Err("a symbolic action has no relay".into()),
             ActionMotion::Pick | ActionMotion::Handover => {
                 let (Some(o), Some(a)) = (r.object, r.arm.or(r.taker)) else {
-                    return Ok(Err(
-                        "the action names no arm or object of the scenario".into()
-                    ));
+                    return Err("the action names no arm or object of the scenario".into());
                 };
-                (o, RelayEnd::Hand(a), Finish::Hold(self.next_place(o)))
+                Ok((o, RelayEnd::Hand(a), Finish::Hold(self.next_place(o))))
             }
             ActionMotion::Place | ActionMotion::Carry => {
                 let (Some(o), Some(p)) = (r.object, r.place) else {
-                    return Ok(Err(
-                        "the action names no object or place of the scenario".into()
-                    ));
+                    return Err("the action names no object or place of the scenario".into());
                 };
                 let at = self.facts.stand(o, p);
-                (o, RelayEnd::At(at), Finish::Place(at))
+                Ok((o, RelayEnd::At(at), Finish::Place(at)))
             }
+        }
+    }
+
+    /// An arm relay bringing about what `step` was for. `Ok(Some(arms))` when one worked.
+    fn relay(&mut self, step: &PddlStep) -> Result<Result<Vec<usize>, String>, PlanError> {
+        let (object, end, finish) = match self.relay_goal(step) {
+            Ok(g) => g,
+            Err(why) => return Ok(Err(why)),
         };
         let chains = self.relay_chains(object, &end)?;
         if chains.is_empty() {
@@ -869,6 +917,271 @@ impl<'a> Sim<'a> {
             match self.commit(object, &c, finish)? {
                 Ok(_) => return Ok(Ok(c)),
                 Err(f) => why.extend(f.iter().map(ToString::to_string)),
+            }
+        }
+        Ok(Err(why.join("; ")))
+    }
+
+    /// Whether an arm holds the object `step` is about.
+    fn holds_object_of(&self, step: &PddlStep) -> bool {
+        self.resolve(step)
+            .and_then(|r| r.object)
+            .is_some_and(|o| self.held.contains_key(&o))
+    }
+
+    /// What [`Sim::commit`] changes, to take back a put-down whose relay failed.
+    fn save(&self) -> Saved {
+        Saved {
+            state: self.state.clone(),
+            steps: self.steps.len(),
+            infos: self.infos.len(),
+            entries: self.entries.len(),
+            held: self.held.clone(),
+            clock: self.clock,
+        }
+    }
+
+    fn restore(&mut self, saved: Saved) {
+        self.state = saved.state;
+        self.steps.truncate(saved.steps);
+        self.infos.truncate(saved.infos);
+        self.entries.truncate(saved.entries);
+        self.held = saved.held;
+        self.clock = saved.clock;
+    }
+
+    /// Where `holder` may put `object` down for a regrasp: free places of `[pddl.places]`,
+    /// the object standing there turned about the place's vertical by one of
+    /// [`REGRASP_TURNS`] (the `at` fact asks only where it stands), that the holder can put
+    /// it down at with its grasp `grasp` in the current world (held there and above it) and
+    /// where it could be taken another way: an arm that ends the relay (`end`) can hold it
+    /// there, or some free arm can with a grasp whose approach axis is not the held one's.
+    /// At most [`MAX_REGRASP_PLACES`], those an ending arm can hold first, then unturned
+    /// before turned, then nearest to the object. `skip`: a place not to use (the step's
+    /// own goal).
+    fn regrasp_places(
+        &mut self,
+        object: usize,
+        holder: usize,
+        grasp: &Grasp,
+        end: &RelayEnd,
+        skip: Option<usize>,
+    ) -> Result<Vec<(usize, f64, Isometry3<f64>)>, PlanError> {
+        let world = self.cx.world.clone();
+        let id = self.scenario.objects[object].solid.id.clone();
+        let here = self.state.object_pose(&world, &id)?.translation.vector;
+        let mut occupied = vec![false; self.spec.places.len()];
+        for o in 0..self.scenario.objects.len() {
+            if let Some(p) = self.facts.place_of(&self.cx, &self.state, o)? {
+                occupied[p] = true;
+            }
+        }
+        let busy: BTreeSet<usize> = self
+            .held
+            .iter()
+            .filter(|(o, _)| **o != object)
+            .map(|(_, (a, _))| *a)
+            .collect();
+        let free: Vec<usize> = (0..self.graph.arms.len())
+            .filter(|r| !busy.contains(r))
+            .collect();
+        // The arms that can end the relay: the hand it ends in, or the free arms that can
+        // hold the object at the goal.
+        let enders: Vec<usize> = match end {
+            RelayEnd::Hand(a) => vec![*a],
+            RelayEnd::At(goal) => {
+                let mut out = Vec::new();
+                for &r in &free {
+                    let at = Point3::from(goal.translation.vector);
+                    if self.graph.arms[r].reach.contains(&at)
+                        && chain::can_hold_at(&mut self.cx, &self.state, r, object, goal, None)?
+                    {
+                        out.push(r);
+                    }
+                }
+                out
+            }
+        };
+        let grasps = chain::grasps_of(&self.cx, object)?;
+        let n_grasps = self.scenario.objects[object].grasps.len();
+        let mut found: Vec<(bool, usize, f64, usize, f64, Isometry3<f64>)> = Vec::new();
+        for (p, &taken) in occupied.iter().enumerate() {
+            if taken || Some(p) == skip {
+                continue;
+            }
+            let stand = self.facts.stand(object, p);
+            let at = Point3::from(stand.translation.vector);
+            if !self.graph.arms[holder].reach.contains(&at) {
+                continue;
+            }
+            for (k, turn) in REGRASP_TURNS.iter().enumerate() {
+                let pose = stand
+                    * nalgebra::UnitQuaternion::from_axis_angle(
+                        &nalgebra::Vector3::z_axis(),
+                        *turn,
+                    );
+                if !chain::can_place(&mut self.cx, &self.state, holder, object, &pose, grasp)? {
+                    tracing::debug!(
+                        place = %self.spec.places[p].0,
+                        turn = turn.to_degrees(),
+                        "regrasp: the holder cannot put it down there"
+                    );
+                    continue;
+                }
+                let mut direct = false;
+                for &e in &enders {
+                    if e != holder
+                        && self.graph.arms[e].reach.contains(&at)
+                        && chain::can_hold_at(&mut self.cx, &self.state, e, object, &pose, None)?
+                    {
+                        direct = true;
+                        break;
+                    }
+                }
+                let mut other = false;
+                if !direct {
+                    let held_axis = (pose * grasp.pose).rotation * nalgebra::Vector3::z();
+                    'arms: for &a in &free {
+                        if !self.graph.arms[a].reach.contains(&at) {
+                            continue;
+                        }
+                        for g in grasps.iter().take(n_grasps) {
+                            let axis = (pose * g.pose).rotation * nalgebra::Vector3::z();
+                            if axis.dot(&held_axis) < REGRASP_AXIS_COS
+                                && chain::can_hold_at(
+                                    &mut self.cx,
+                                    &self.state,
+                                    a,
+                                    object,
+                                    &pose,
+                                    Some(g),
+                                )?
+                            {
+                                other = true;
+                                break 'arms;
+                            }
+                        }
+                    }
+                }
+                tracing::debug!(
+                    place = %self.spec.places[p].0,
+                    turn = turn.to_degrees(),
+                    direct,
+                    other,
+                    "regrasp candidate"
+                );
+                if direct || other {
+                    let d = (stand.translation.vector - here).norm();
+                    found.push((!direct, usize::from(k > 0), d, p, *turn, pose));
+                    // One turn per place: the first that works.
+                    break;
+                }
+            }
+        }
+        found.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.total_cmp(&b.2)));
+        Ok(found
+            .into_iter()
+            .take(MAX_REGRASP_PLACES)
+            .map(|(_, _, _, p, turn, pose)| (p, turn.to_degrees(), pose))
+            .collect())
+    }
+
+    /// The put-down regrasp, for a step whose object an arm holds and that no relay from
+    /// that arm brings about: the holder puts the object down at a free place it reaches
+    /// (see [`Sim::regrasp_places`]) and goes home, then a relay is planned from the object
+    /// resting there (any arm reaching it may take it, with any grasp: the holder too, with
+    /// another). One budget of [`MAX_FAILED_QUERIES`] failed motion queries covers every
+    /// place tried; a put-down whose relay fails is taken back. `Ok(Ok(arms, regrasp))`
+    /// when one worked: the holder, then the relay's chain.
+    fn regrasp(
+        &mut self,
+        step: &PddlStep,
+    ) -> Result<Result<(Vec<usize>, Regrasp), String>, PlanError> {
+        let (object, end, finish) = match self.relay_goal(step) {
+            Ok(g) => g,
+            Err(why) => return Ok(Err(why)),
+        };
+        let Some((holder, grasp)) = self.held.get(&object).cloned() else {
+            return Ok(Err("no arm holds the object".into()));
+        };
+        let skip = match end {
+            RelayEnd::At(_) => self.resolve(step).and_then(|r| r.place),
+            RelayEnd::Hand(_) => None,
+        };
+        let places = self.regrasp_places(object, holder, &grasp, &end, skip)?;
+        if places.is_empty() {
+            return Ok(Err(format!(
+                "no free place where {} can put it down",
+                self.cx.robot(holder)
+            )));
+        }
+        self.cx.failure_budget = Some(MAX_FAILED_QUERIES);
+        let out = self.regrasp_at(object, holder, &grasp, &end, &finish, places);
+        self.cx.failure_budget = None;
+        out
+    }
+
+    /// [`Sim::regrasp`] at `places` (place, turn in degrees, pose), in order.
+    fn regrasp_at(
+        &mut self,
+        object: usize,
+        holder: usize,
+        grasp: &Grasp,
+        end: &RelayEnd,
+        finish: &Finish,
+        places: Vec<(usize, f64, Isometry3<f64>)>,
+    ) -> Result<Result<(Vec<usize>, Regrasp), String>, PlanError> {
+        let mut why = Vec::new();
+        for (p, turn, pose) in places {
+            let name = self.spec.places[p].0.clone();
+            let saved = self.save();
+            match self.commit(object, &[holder], &Finish::Place(pose))? {
+                Ok(_) => {}
+                Err(f) => {
+                    why.push(format!(
+                        "putting it down at {name}: {}",
+                        f.iter()
+                            .map(ToString::to_string)
+                            .collect::<Vec<_>>()
+                            .join("; ")
+                    ));
+                    continue;
+                }
+            }
+            let first = self.steps.len();
+            let chains = self.relay_chains(object, end)?;
+            let relayed = if chains.is_empty() {
+                Err("no chain of free arms from there (SSG)".to_owned())
+            } else {
+                self.relay_through(object, end, finish, chains)?
+            };
+            match relayed {
+                Ok(chain) => {
+                    let taken = self.steps[first..].iter().find_map(|s| match &s.what {
+                        StepKind::Event {
+                            action: GraspAction::Attach,
+                            grasp,
+                            ..
+                        } => Some((s.arm, grasp.clone())),
+                        _ => None,
+                    });
+                    let (picker, picker_grasp) = taken.unwrap_or((chain[0], String::new()));
+                    let regrasp = Regrasp {
+                        arm: self.cx.robot(holder),
+                        grasp: grasp.id.clone(),
+                        place: name,
+                        turn_deg: turn,
+                        picker: self.cx.robot(picker),
+                        picker_grasp,
+                    };
+                    let mut arms = vec![holder];
+                    arms.extend(chain);
+                    return Ok(Ok((arms, regrasp)));
+                }
+                Err(w) => {
+                    why.push(format!("put down at {name}: {w}"));
+                    self.restore(saved);
+                }
             }
         }
         Ok(Err(why.join("; ")))
@@ -1126,6 +1439,7 @@ impl<'a> Sim<'a> {
             span,
             events,
             why,
+            regrasp: None,
         });
     }
 }
@@ -1133,6 +1447,16 @@ impl<'a> Sim<'a> {
 enum RelayEnd {
     Hand(usize),
     At(Isometry3<f64>),
+}
+
+/// The part of [`Sim`] that [`Sim::commit`] changes.
+struct Saved {
+    state: State,
+    steps: usize,
+    infos: usize,
+    entries: usize,
+    held: HashMap<usize, (usize, Grasp)>,
+    clock: f64,
 }
 
 struct Exec<'r, 'a>(&'r RefCell<Sim<'a>>);
@@ -1239,8 +1563,26 @@ impl Repair for Fix<'_, '_> {
         let clock = sim.clock;
         let first = sim.steps.len();
         let deps = sim.action_deps(ctx.step);
-        match sim.relay(ctx.step) {
-            Ok(Ok(arms)) => {
+        // No relay from the arm holding the object: it puts the object down and a relay
+        // takes it from there (the put-down regrasp).
+        let mut regrasp = None;
+        let relayed = match sim.relay(ctx.step) {
+            Ok(Err(relay)) if sim.holds_object_of(ctx.step) => match sim.regrasp(ctx.step) {
+                Ok(Ok((arms, r))) => {
+                    why = format!(
+                        "{why}; no arm relay from its holder: {relay}; put-down regrasp: {} put it down at {}, {} took it again with grasp '{}'",
+                        r.arm, r.place, r.picker, r.picker_grasp
+                    );
+                    regrasp = Some(r);
+                    Ok(Ok(arms))
+                }
+                Ok(Err(put)) => Ok(Err(format!("{relay}; no put-down regrasp: {put}"))),
+                Err(e) => Err(e),
+            },
+            other => other,
+        };
+        match relayed {
+            Ok(Ok(mut arms)) => {
                 let moving = sim.clock - clock;
                 sim.close_action(ctx.step, first, &deps, arms.first().copied(), moving);
                 let mut w = ctx.world.clone();
@@ -1252,7 +1594,12 @@ impl Repair for Fix<'_, '_> {
                     Ok(w) => {
                         ms += t.elapsed().as_secs_f64() * 1e3;
                         let d = sim.clock - clock;
+                        let mut seen = BTreeSet::new();
+                        arms.retain(|a| seen.insert(*a));
                         sim.report(ctx.step, Outcome::Repaired, &arms, ms, d, Some(why));
+                        if let Some(last) = sim.reports.last_mut() {
+                            last.regrasp = regrasp;
+                        }
                         RepairDecision::Achieved(w)
                     }
                     Err(e) => {
