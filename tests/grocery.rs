@@ -167,10 +167,10 @@ fn the_generator_is_deterministic_and_refuses_bad_requests() {
 /// taker has a meet point with that grasp, so neither the task plan's handover nor any relay
 /// from the holder runs (the run failed so before the put-down regrasp, RESULTS.md). The
 /// regrasp repairs it: the holder puts the item down at a free place and an arm takes it
-/// again there with another grasp. Checked from the plan file alone: the put-down (a detach
-/// whose next grasp event is an attach, not a handover's) leaves the item at a place of
-/// `[pddl.places]` where no other item stands (KDL FK of the test's own), and the attach
-/// after it uses another grasp than the detach.
+/// again there with another grasp. Checked from the plan file alone: the put-down (the one
+/// release that leaves no arm holding the item before it is taken again) leaves the item at
+/// a place of `[pddl.places]` where no other item stands, not the goal (KDL FK of the
+/// test's own), and the attach after it uses another grasp than the release.
 #[test]
 fn a_top_grasp_no_taker_meets_is_put_down_at_a_free_place_and_taken_another_way() {
     let dir = temp_file("grocery-marker", "").with_file_name("grocery-regrasp");
@@ -221,6 +221,15 @@ fn a_top_grasp_no_taker_meets_is_put_down_at_a_free_place_and_taken_another_way(
     assert_eq!(down["grasp"], reported["grasp"]);
     assert_eq!(up["arm"], reported["picker"]);
     assert_eq!(up["grasp"], reported["picker_grasp"]);
+    // The FK below takes the arm's base from the scenario: it must not have moved.
+    let moved = plan["base_moves"].as_array().unwrap().iter().any(|m| {
+        m["bases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|b| b["id"] == down["arm"])
+    });
+    assert!(!moved, "{}'s base moved", down["arm"]);
     let at = released_at(&s, &plan, down);
     let near = |p: &nalgebra::Isometry3<f64>, x: &nalgebra::Vector3<f64>| {
         (p.translation.vector.xy() - x.xy()).norm() < spec.tolerance
