@@ -5,7 +5,6 @@
 mod common;
 
 use common::*;
-use kinematics::Kinematics;
 use relay::scenario::Scenario;
 use serde_json::Value;
 
@@ -29,40 +28,6 @@ fn run_validated(scenario: &str, name: &str) -> (std::process::Output, Value, Va
     assert!(v.status.success(), "{}{}", stdout(&v), stderr(&v));
     let p: Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
     (o, r, p)
-}
-
-/// The arm's joints at `t` from the plan's motions (resting between them).
-fn q_at(plan: &Value, arm: &str, t: f64, start: &[f64]) -> Vec<f64> {
-    let mut q = start.to_vec();
-    for m in plan["motions"].as_array().unwrap() {
-        if m["arm"] != arm || m["start"].as_f64().unwrap() > t + 1e-12 {
-            continue;
-        }
-        for s in m["trajectory"].as_array().unwrap() {
-            if s["t"].as_f64().unwrap() <= t + 1e-12 {
-                q = serde_json::from_value(s["q"].clone()).unwrap();
-            }
-        }
-    }
-    q
-}
-
-/// Where the grasp event `ev` (a detach) leaves its object: the arm's tool pose there (KDL
-/// FK of the test's own, the arm's fixed base) times the inverse of its grasp.
-fn released_at(s: &Scenario, plan: &Value, ev: &Value) -> nalgebra::Vector3<f64> {
-    let arm = ev["arm"].as_str().unwrap();
-    let r = s.robot(arm).unwrap();
-    let q = q_at(
-        plan,
-        arm,
-        ev["t"].as_f64().unwrap(),
-        r.start.as_ref().unwrap(),
-    );
-    let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
-    let tool = r.base * chain.forward(&q).unwrap() * r.tool;
-    (tool * pose(&ev["tool_in_object"]).inverse())
-        .translation
-        .vector
 }
 
 fn generate(objects: &str, change: &str, seed: &str, dir: &std::path::Path) -> String {
@@ -230,7 +195,7 @@ fn a_top_grasp_no_taker_meets_is_put_down_at_a_free_place_and_taken_another_way(
             .any(|b| b["id"] == down["arm"])
     });
     assert!(!moved, "{}'s base moved", down["arm"]);
-    let at = released_at(&s, &plan, down);
+    let at = released_by(&s, &plan, down);
     let near = |p: &nalgebra::Isometry3<f64>, x: &nalgebra::Vector3<f64>| {
         (p.translation.vector.xy() - x.xy()).norm() < spec.tolerance
     };

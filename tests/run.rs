@@ -6,8 +6,7 @@
 mod common;
 
 use common::*;
-use kinematics::Kinematics;
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use relay::scenario::Scenario;
 use serde_json::Value;
 
@@ -48,43 +47,6 @@ fn run(scenario: &str, name: &str) -> (std::process::Output, Value, Value) {
     (o, r, p)
 }
 
-fn pose(v: &Value) -> Isometry3<f64> {
-    let x: Vec<f64> = serde_json::from_value(v["xyz"].clone()).unwrap();
-    let q: Vec<f64> = serde_json::from_value(v["quat"].clone()).unwrap();
-    Isometry3::from_parts(
-        Translation3::new(x[0], x[1], x[2]),
-        UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
-    )
-}
-
-/// The arm's joints at `t` from the plan's motions (resting between them).
-fn q_at(plan: &Value, arm: &str, t: f64, start: &[f64]) -> Vec<f64> {
-    let mut q = start.to_vec();
-    let mut motions: Vec<&Value> = plan["motions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|m| m["arm"] == arm)
-        .collect();
-    motions.sort_by(|a, b| {
-        a["start"]
-            .as_f64()
-            .unwrap()
-            .total_cmp(&b["start"].as_f64().unwrap())
-    });
-    for m in motions {
-        if m["start"].as_f64().unwrap() > t + 1e-12 {
-            continue;
-        }
-        for s in m["trajectory"].as_array().unwrap() {
-            if s["t"].as_f64().unwrap() <= t + 1e-12 {
-                q = serde_json::from_value(s["q"].clone()).unwrap();
-            }
-        }
-    }
-    q
-}
-
 /// Where the plan leaves `object`: at its last detach, the holder's tool pose (KDL FK of the
 /// test's own) times the inverse of its grasp.
 fn released_at(s: &Scenario, plan: &Value, object: &str) -> Vector3<f64> {
@@ -95,19 +57,7 @@ fn released_at(s: &Scenario, plan: &Value, object: &str) -> Vector3<f64> {
         .rev()
         .find(|e| e["object"] == object && e["action"] == "detach")
         .expect("a release");
-    let arm = ev["arm"].as_str().unwrap();
-    let r = s.robot(arm).unwrap();
-    let q = q_at(
-        plan,
-        arm,
-        ev["t"].as_f64().unwrap(),
-        r.start.as_ref().unwrap(),
-    );
-    let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
-    let tool = r.base * chain.forward(&q).unwrap() * r.tool;
-    (tool * pose(&ev["tool_in_object"]).inverse())
-        .translation
-        .vector
+    released_by(s, plan, ev)
 }
 
 #[test]

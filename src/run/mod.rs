@@ -268,6 +268,20 @@ impl Run {
     }
 }
 
+/// Every obstacle an event adds must fit in the world (exit 2 before anything runs).
+fn check_added_obstacles(scenario: &Scenario, world: &World) -> Result<(), ScenarioError> {
+    let mut w = world.clone();
+    for (i, e) in scenario.events.iter().enumerate() {
+        if let EventAction::AddObstacle(solid) = &e.action {
+            w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)
+                .map_err(|err| {
+                    scen_err(scenario, format!("events[{i}].obstacle"), err.to_string())
+                })?;
+        }
+    }
+    Ok(())
+}
+
 fn scen_err(s: &Scenario, place: impl Into<String>, message: impl Into<String>) -> ScenarioError {
     ScenarioError {
         file: s.path.clone(),
@@ -1693,18 +1707,7 @@ pub fn place_reach(scenario: &Scenario) -> Result<Vec<Vec<Vec<usize>>>, RunError
         .ok_or_else(|| scen_err(scenario, "pddl", "the scenario has no [pddl] table"))?;
     let world = Arc::new(scenario.build_world()?);
     let initial = scenario.initial_state(&world)?;
-    {
-        // Every obstacle an event adds must fit in the world (exit 2 before anything runs).
-        let mut w = (*world).clone();
-        for (i, e) in scenario.events.iter().enumerate() {
-            if let EventAction::AddObstacle(solid) = &e.action {
-                w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)
-                    .map_err(|err| {
-                        scen_err(scenario, format!("events[{i}].obstacle"), err.to_string())
-                    })?;
-            }
-        }
-    }
+    check_added_obstacles(scenario, &world)?;
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
     let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial, &[])?;
@@ -1929,18 +1932,7 @@ pub fn run(scenario: &Scenario, options: &RunOptions) -> Result<Run, RunError> {
     let names = check_spec(scenario, spec, &domain, &problem)?;
     let world = Arc::new(scenario.build_world()?);
     let initial = scenario.initial_state(&world)?;
-    {
-        // Every obstacle an event adds must fit in the world (exit 2 before anything runs).
-        let mut w = (*world).clone();
-        for (i, e) in scenario.events.iter().enumerate() {
-            if let EventAction::AddObstacle(solid) = &e.action {
-                w.add_obstacle(&solid.id, solid.geometry.clone(), solid.pose)
-                    .map_err(|err| {
-                        scen_err(scenario, format!("events[{i}].obstacle"), err.to_string())
-                    })?;
-            }
-        }
-    }
+    check_added_obstacles(scenario, &world)?;
     let limits = chain::timing_limits(scenario, &world)?;
     let reaches = Reaches::estimate(scenario, &world)?;
     let graph = ScenarioGraph::build_in(scenario, &world, &reaches, &initial, &[])?;

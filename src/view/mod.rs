@@ -693,7 +693,12 @@ pub fn frames(
         }
         link_tracks.push(links);
     }
-    for o in &scenario.obstacles {
+    // The scenario's obstacles, then those added by scripted events (hidden until their time).
+    let added = checked
+        .obstacles
+        .iter()
+        .map(|a| (&a.solid, Some(first_frame_at(a.t, rate, makespan, frames))));
+    for (o, shown_from) in scenario.obstacles.iter().map(|o| (o, None)).chain(added) {
         let (shape, inner) = o.geometry.to_parry()?;
         bodies.push(BodyData {
             name: o.id.clone(),
@@ -702,21 +707,7 @@ pub fn frames(
             shapes: vec![placed(&shape, &inner)],
             pose: Some(to_array(&o.pose)),
             track: None,
-            shown_from: None,
-        });
-    }
-    // Obstacles added by scripted events: hidden until their time.
-    for a in &checked.obstacles {
-        let o = &a.solid;
-        let (shape, inner) = o.geometry.to_parry()?;
-        bodies.push(BodyData {
-            name: o.id.clone(),
-            kind: BodyKind::Obstacle,
-            arm: None,
-            shapes: vec![placed(&shape, &inner)],
-            pose: Some(to_array(&o.pose)),
-            track: None,
-            shown_from: Some(first_frame_at(a.t, rate, makespan, frames)),
+            shown_from,
         });
     }
     for o in &scenario.objects {

@@ -63,3 +63,55 @@ pub fn pose(v: &serde_json::Value) -> Isometry3<f64> {
         UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
     )
 }
+
+/// The arm's joints at `t` from the plan's motions (resting between them).
+pub fn q_at(plan: &serde_json::Value, arm: &str, t: f64, start: &[f64]) -> Vec<f64> {
+    let mut q = start.to_vec();
+    let mut motions: Vec<&serde_json::Value> = plan["motions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["arm"] == arm)
+        .collect();
+    motions.sort_by(|a, b| {
+        a["start"]
+            .as_f64()
+            .unwrap()
+            .total_cmp(&b["start"].as_f64().unwrap())
+    });
+    for m in motions {
+        if m["start"].as_f64().unwrap() > t + 1e-12 {
+            continue;
+        }
+        for s in m["trajectory"].as_array().unwrap() {
+            if s["t"].as_f64().unwrap() <= t + 1e-12 {
+                q = serde_json::from_value(s["q"].clone()).unwrap();
+            }
+        }
+    }
+    q
+}
+
+/// Where the grasp event `ev` (a detach) leaves its object: the arm's tool pose at the event
+/// (KDL forward kinematics of the test's own, from the scenario's base of the arm: call it only
+/// for an arm whose base the plan never moves) times the inverse of its grasp.
+pub fn released_by(
+    s: &relay::scenario::Scenario,
+    plan: &serde_json::Value,
+    ev: &serde_json::Value,
+) -> nalgebra::Vector3<f64> {
+    use kinematics::Kinematics;
+    let arm = ev["arm"].as_str().unwrap();
+    let r = s.robot(arm).unwrap();
+    let q = q_at(
+        plan,
+        arm,
+        ev["t"].as_f64().unwrap(),
+        r.start.as_ref().unwrap(),
+    );
+    let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
+    let tool = r.base * chain.forward(&q).unwrap() * r.tool;
+    (tool * pose(&ev["tool_in_object"]).inverse())
+        .translation
+        .vector
+}
