@@ -31,7 +31,7 @@ mod relation;
 mod search;
 mod solver;
 
-pub use arm::Arm;
+pub use arm::{ApproachPrior, Arm};
 pub use error::{GuessError, MeetpointError};
 pub use feasibility::MeetPoint;
 pub use guess::{Candidate, CandidateKind, Lens, Lens2, Sphere, Support};

@@ -46,21 +46,27 @@ pub struct MeetpointOptions {
     pub solver: SolverKind,
     /// Cost weights (default: [`Weights::default`]).
     pub weights: Weights,
-    /// IK seeds found per candidate point (default: 2); they are refined lowest cost first.
+    /// IK seeds found per candidate point (default: 1); they are refined lowest cost first.
     pub seeds_per_candidate: usize,
     /// Seeds refined per candidate point, lowest cost first, the best verified result kept
     /// (default: 1). A seed whose refinement and the seed itself all fail verification does
     /// not count, so the next seed is refined then.
     pub refined_seeds: usize,
-    /// Giver approach directions tried per candidate for the IK seeds, starting along the
-    /// line from the giver's reach centre to the taker's (default: 12).
+    /// Giver approach directions tried per candidate for the IK seeds (default: 12): when both
+    /// arms have an [`ApproachPrior`](crate::ApproachPrior) ([`Arm::new`](crate::Arm::new)),
+    /// the best-scored of four times as many directions over the whole sphere; otherwise the
+    /// ones nearest the line from the giver's reach centre to the taker's, starting along it.
     pub directions: usize,
     /// Roll angles about the approach axis per direction (default: 4).
     pub rolls: usize,
     /// IK restarts per arm and orientation (default: 8).
     pub ik_attempts: usize,
-    /// Maximum SLSQP function evaluations per seed (default: 60). The best iterate that meets
-    /// the constraints is kept, so a run cut short still returns a verified improvement.
+    /// Maximum SLSQP function evaluations per seed (default: 4). The best iterate that meets
+    /// the constraints is kept, and the last iterate too when it costs less: a run cut short
+    /// has lowered the cost (raised the manipulability) long before its iterates are back on
+    /// the relation, and the taker's IK at the pose the relation requires (from the iterate's
+    /// joints) puts them there before the verification. About 20 µs per evaluation on the
+    /// benchmark's 13–14 joints; 60 evaluations converge fully (`RESULTS.md`).
     pub max_evaluations: usize,
     /// Accepted position error of the relation in a returned meet point, in metres
     /// (default: 1e-4).
@@ -93,12 +99,12 @@ impl Default for MeetpointOptions {
             seed: 0,
             solver: SolverKind::Slsqp,
             weights: Weights::default(),
-            seeds_per_candidate: 2,
+            seeds_per_candidate: 1,
             refined_seeds: 1,
             directions: 12,
             rolls: 4,
             ik_attempts: 8,
-            max_evaluations: 60,
+            max_evaluations: 4,
             position_tolerance: 1e-4,
             orientation_tolerance: 1e-3,
             margin: 0.0,

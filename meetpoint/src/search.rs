@@ -375,6 +375,118 @@ fn directions(problem: &HandoverProblem<'_>, count: usize) -> Vec<Vector3<f64>> 
     out
 }
 
+/// The giver's orientations ordered by both arms' [`ApproachPrior`]s: every direction of the
+/// lattice of [`directions`] (four times `directions` of them, the line between the arms
+/// first) × `rolls`, scored by the product of the giver's prior at its tool pose and the
+/// taker's at the pose the relation then requires; the `directions` best-scored directions
+/// are kept, and their orientations tried best score first (ties: lower roll index, then
+/// nearer the line between the arms).
+///
+/// [`ApproachPrior`]: crate::ApproachPrior
+fn prior_order(
+    problem: &HandoverProblem<'_>,
+    options: &MeetpointOptions,
+    giver_prior: &crate::arm::ApproachPrior,
+    taker_prior: &crate::arm::ApproachPrior,
+    p: &Point3<f64>,
+    rel: &Isometry3<f64>,
+    grasp_inv: &Isometry3<f64>,
+) -> Vec<(usize, usize, UnitQuaternion<f64>)> {
+    let pool = sphere_directions(problem, (options.directions * 4).max(16));
+    let roll_angle = |r: usize| 2.0 * PI * r as f64 / options.rolls as f64;
+    // Both tools' positions and approach axes follow from the giver's rotation; when the
+    // grasp's and the relation's offsets lie along the approach axis and the taker's approach
+    // is (anti)parallel to the giver's, turning about the approach axis changes neither, so
+    // one roll per direction is scored.
+    let along_z = |v: &Vector3<f64>| v.x.abs() < 1e-12 && v.y.abs() < 1e-12;
+    let taker_z = rel.rotation * Vector3::z();
+    let roll_free = along_z(&grasp_inv.translation.vector)
+        && along_z(&rel.translation.vector)
+        && along_z(&taker_z);
+    let score = |dir: &Vector3<f64>, r: usize| -> (f64, Option<UnitQuaternion<f64>>) {
+        if roll_free {
+            let z = dir.normalize();
+            let p1 = p.coords - z * grasp_inv.translation.vector.z;
+            let p2 = p1 + z * rel.translation.vector.z;
+            let s = giver_prior.score_at(&problem.giver.reach, &p1, &z)
+                * taker_prior.score_at(&problem.taker.reach, &p2, &(z * taker_z.z));
+            (s, None)
+        } else {
+            let rot = frame(dir, roll_angle(r));
+            let t1 = Isometry3::from_parts(
+                Translation3::from(p.coords - rot * grasp_inv.translation.vector),
+                rot,
+            );
+            let s = giver_prior.score(&problem.giver.reach, &t1)
+                * taker_prior.score(&problem.taker.reach, &(t1 * rel));
+            (s, Some(rot))
+        }
+    };
+    // Each direction's best score over the rolls (one roll when they cannot differ).
+    let rolls_scored = if roll_free { 1 } else { options.rolls };
+    let mut best_of_direction: Vec<(f64, usize)> = pool
+        .iter()
+        .enumerate()
+        .map(|(d, dir)| {
+            let best = (0..rolls_scored)
+                .map(|r| score(dir, r).0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            (best, d)
+        })
+        .collect();
+    best_of_direction.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    best_of_direction.truncate(options.directions);
+    let mut scored: Vec<(f64, usize, usize, Option<UnitQuaternion<f64>>)> = Vec::new();
+    for &(best, d) in &best_of_direction {
+        for r in 0..options.rolls {
+            let (s, rot) = if roll_free {
+                (best, None)
+            } else {
+                score(&pool[d], r)
+            };
+            scored.push((s, d, r, rot));
+        }
+    }
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.2.cmp(&b.2)).then(a.1.cmp(&b.1)));
+    scored
+        .into_iter()
+        .map(|(_, d, r, rot)| (d, r, rot.unwrap_or_else(|| frame(&pool[d], roll_angle(r)))))
+        .collect()
+}
+
+/// The line between the reach centres (giver to taker) and `count` directions of a spherical
+/// Fibonacci lattice over the whole sphere, sorted by their angle to that line.
+fn sphere_directions(problem: &HandoverProblem<'_>, count: usize) -> Vec<Vector3<f64>> {
+    let axis = problem.taker.reach.centre - problem.giver.reach.centre;
+    let u = if axis.norm() > 1e-9 {
+        axis.normalize()
+    } else {
+        Vector3::x()
+    };
+    let golden = PI * (3.0 - 5.0f64.sqrt());
+    let mut out: Vec<Vector3<f64>> = std::iter::once(u)
+        .chain((0..count).map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / count as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let (s, c) = (golden * i as f64).sin_cos();
+            Vector3::new(r * c, r * s, z)
+        }))
+        .collect();
+    out[1..].sort_by(|a, b| b.dot(&u).total_cmp(&a.dot(&u)));
+    out
+}
+
+/// The IK start for `arm`'s tool at world pose `tool`: its [`ApproachPrior`]'s start when it
+/// has one for that bin, else `fallback` (the middle of the joint ranges).
+///
+/// [`ApproachPrior`]: crate::ApproachPrior
+fn ik_start(arm: &crate::arm::Arm<'_>, tool: &Isometry3<f64>, fallback: &[f64]) -> Vec<f64> {
+    arm.approach_prior
+        .as_ref()
+        .and_then(|prior| prior.start(&arm.reach, tool, arm.kinematics.joint_limits()))
+        .unwrap_or_else(|| fallback.to_vec())
+}
+
 fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -385,8 +497,10 @@ fn mix(mut z: u64) -> u64 {
 /// IK seeds at a candidate: for each orientation of the giver's tool (directions × rolls, or
 /// for a planar giver ([`Arm::orientation_axis`](crate::Arm::orientation_axis)) `directions`
 /// turns about its plane's normal), both arms' deterministic IK with the object at `p`; up to
-/// `seeds_per_candidate` pairs. Two
-/// passes: first one IK attempt per arm and orientation (from the middle of the joint ranges),
+/// `seeds_per_candidate` pairs. When both arms have an [`ApproachPrior`](crate::ApproachPrior)
+/// the orientations are tried in its order ([`prior_order`]) and each IK starts from its
+/// start for the target ([`ik_start`]); otherwise along the line between the arms first, from
+/// the middle of the joint ranges. Two passes: first one IK attempt per arm and orientation,
 /// then, if that gave too few seeds, [`MeetpointOptions::ik_attempts`] restarts for the
 /// orientations that failed, so that unreachable orientations cost little while the reachable
 /// ones are found first.
@@ -419,16 +533,19 @@ pub(crate) fn seeds_at(
             rots.sort_by(|a, b| b.0.total_cmp(&a.0));
             rots.into_iter().map(|(_, d, rot)| (d, 0, rot)).collect()
         }
-        None => directions(problem, options.directions)
-            .iter()
-            .enumerate()
-            .flat_map(|(d, dir)| {
-                (0..options.rolls).map(move |r| {
-                    let roll = 2.0 * PI * r as f64 / options.rolls as f64;
-                    (d, r, frame(dir, roll))
+        None => match (&problem.giver.approach_prior, &problem.taker.approach_prior) {
+            (Some(pg), Some(pt)) => prior_order(problem, options, pg, pt, p, &rel, &grasp_inv),
+            _ => directions(problem, options.directions)
+                .iter()
+                .enumerate()
+                .flat_map(|(d, dir)| {
+                    (0..options.rolls).map(move |r| {
+                        let roll = 2.0 * PI * r as f64 / options.rolls as f64;
+                        (d, r, frame(dir, roll))
+                    })
                 })
-            })
-            .collect(),
+                .collect(),
+        },
     };
     for (d, r, rot) in rotations {
         let t1 = Isometry3::from_parts(
@@ -452,9 +569,23 @@ pub(crate) fn seeds_at(
                 return Ok(seeds);
             }
             let t2 = t1 * rel;
-            let q1 = ik(problem, true, &t1, &giver_start, attempts, rng_seed)?;
+            let q1 = ik(
+                problem,
+                true,
+                &t1,
+                &ik_start(&problem.giver, &t1, &giver_start),
+                attempts,
+                rng_seed,
+            )?;
             let q2 = match &q1 {
-                Some(_) => ik(problem, false, &t2, &taker_start, attempts, rng_seed ^ 1)?,
+                Some(_) => ik(
+                    problem,
+                    false,
+                    &t2,
+                    &ik_start(&problem.taker, &t2, &taker_start),
+                    attempts,
+                    rng_seed ^ 1,
+                )?,
                 None => None,
             };
             match (q1, q2) {
@@ -540,10 +671,14 @@ fn best_at(
     }
     // The seeds by their cost, best first: the refinement starts from the most promising,
     // and the others are refined only when it yields nothing verified.
-    let mut seeds: Vec<(f64, Vec<f64>)> = seeds
-        .into_iter()
-        .map(|x| (cost_of(problem, options, candidate.point, &x), x))
-        .collect();
+    let mut seeds: Vec<(f64, Vec<f64>)> = if seeds.len() == 1 {
+        seeds.into_iter().map(|x| (0.0, x)).collect()
+    } else {
+        seeds
+            .into_iter()
+            .map(|x| (cost_of(problem, options, candidate.point, &x), x))
+            .collect()
+    };
     seeds.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut refined = 0usize;
     let mut best: Option<MeetPoint> = None;
@@ -556,7 +691,9 @@ fn best_at(
         let mut verified_any = false;
         let mut tries = solver::refine(problem, options, candidate.point, seed, avoid);
         // The seed itself is a valid fallback: the refinement never makes things worse.
-        tries.push(seed.clone());
+        if !tries.contains(seed) {
+            tries.push(seed.clone());
+        }
         for x in tries {
             let verified = match verify(problem, options, &x, candidate) {
                 Err(Rejection::Relation) => match polish(problem, options, &x) {

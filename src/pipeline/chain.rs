@@ -1009,6 +1009,10 @@ fn meet_points_explained(
         seed: b.cx.seed,
         max_candidates: MEETPOINT_CANDIDATES,
         refined_seeds: 2,
+        // The crate's defaults before its speed work (issue 13: 1 seed, 4 evaluations), kept
+        // here for the same reason.
+        seeds_per_candidate: 2,
+        max_evaluations: 60,
         ..MeetpointOptions::default()
     };
     let out = meetpoint::k_best(&problem, k, &options).map_err(to_err)?;

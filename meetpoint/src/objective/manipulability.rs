@@ -1,6 +1,6 @@
 //! Loss of manipulability of both arms, with its analytic gradient from the Jacobian.
 
-use nalgebra::{DMatrix, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, Matrix6, Matrix6xX, Vector3};
 
 use super::{Evaluation, Objective};
 
@@ -17,8 +17,11 @@ const SINGULAR_DET: f64 = 1e-24;
 /// `∂ ln sqrt(det G) / ∂q_k = Σ (A ∘ H_k)` with `A = G⁻¹ J` (or `J G⁻¹`).
 pub(crate) fn log_manipulability(j: &Matrix6xX<f64>, grad: Option<&mut [f64]>) -> f64 {
     let n = j.ncols();
+    if n >= 6 {
+        return log_manipulability_wide(j, grad);
+    }
     let jd = DMatrix::from_column_slice(6, n, j.as_slice());
-    let wide = n >= 6;
+    let wide = false;
     let gram = if wide {
         &jd * jd.transpose()
     } else {
@@ -58,6 +61,48 @@ pub(crate) fn log_manipulability(j: &Matrix6xX<f64>, grad: Option<&mut [f64]>) -
                 };
                 for r in 0..3 {
                     s += a[(r, i)] * hv[r] + a[(r + 3, i)] * hw[r];
+                }
+            }
+            *gk = s;
+        }
+    }
+    0.5 * det.ln()
+}
+
+/// [`log_manipulability`] for n ≥ 6 with fixed-size 6 × 6 algebra (no allocation for `G`).
+fn log_manipulability_wide(j: &Matrix6xX<f64>, grad: Option<&mut [f64]>) -> f64 {
+    let n = j.ncols();
+    let mut gram = Matrix6::<f64>::zeros();
+    for col in j.column_iter() {
+        gram.ger(1.0, &col, &col, 1.0);
+    }
+    let singular = |grad: Option<&mut [f64]>| {
+        if let Some(g) = grad {
+            g.fill(0.0);
+        }
+        0.5 * SINGULAR_DET.ln()
+    };
+    let Some(chol) = gram.cholesky() else {
+        return singular(grad);
+    };
+    let det = chol.determinant();
+    if det.is_nan() || det <= SINGULAR_DET {
+        return singular(grad);
+    }
+    if let Some(g) = grad {
+        let a: Matrix6xX<f64> = chol.inverse() * j;
+        for (k, gk) in g.iter_mut().enumerate().take(n) {
+            let wk: Vector3<f64> = j.fixed_view::<3, 1>(3, k).into_owned();
+            let mut s = 0.0;
+            for i in 0..n {
+                let (lo, hi) = (i.min(k), i.max(k));
+                let w_lo: Vector3<f64> = j.fixed_view::<3, 1>(3, lo).into_owned();
+                let v_hi: Vector3<f64> = j.fixed_view::<3, 1>(0, hi).into_owned();
+                let hv = w_lo.cross(&v_hi);
+                s += a.fixed_view::<3, 1>(0, i).dot(&hv);
+                if k < i {
+                    let wi: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
+                    s += a.fixed_view::<3, 1>(3, i).dot(&wk.cross(&wi));
                 }
             }
             *gk = s;

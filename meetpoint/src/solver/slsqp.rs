@@ -9,6 +9,14 @@
 //! the support, outside every keep-out box, and the clearance at least the margin (a smooth
 //! clearance check only, gradient by forward differences). Bounds: the joint limits. Cost:
 //! [`GuessDistance`] + [`LimitProximity`] + [`ManipulabilityLoss`], with analytic gradients.
+//!
+//! Returned for verification: the lowest-cost iterates that meet the constraints to the kept
+//! tolerances, SLSQP's own result, and the last iterate when it costs less than all of those.
+//! The last one matters for short runs ([`MeetpointOptions::max_evaluations`], default 4):
+//! SLSQP's first steps raise the manipulability most but leave the relation off by millimetres
+//! (its iterates come back onto the constraints later), and the search's polish (the taker's
+//! IK at the pose the relation requires, from the iterate's joints) puts it back before the
+//! verification.
 
 use std::cell::RefCell;
 use std::f64::consts::PI;
@@ -122,6 +130,11 @@ pub(crate) fn refine(
     // The clearance check (often a full collision check) runs afterwards, best first, until
     // one passes, instead of at every improving iterate.
     let feasible_iterates: RefCell<Vec<(f64, Vec<f64>)>> = RefCell::new(Vec::new());
+    // The last iterate (an evaluation with gradient, so not a line-search trial) that did not
+    // meet the kept tolerances, with its cost: a run cut short by `max_evaluations` has
+    // usually lowered the cost long before its iterates are back on the relation, and the
+    // search's polish (the taker's IK at the pose the relation requires) puts it there.
+    let last_iterate: RefCell<Option<(f64, Vec<f64>)>> = RefCell::new(None);
     let feasible = |e: &Evaluation| {
         e.residual
             .iter()
@@ -140,9 +153,15 @@ pub(crate) fn refine(
     };
     let objective = |x: &[f64], grad: Option<&mut [f64]>, _: &mut ()| -> f64 {
         ev.with(x, 1e6, |e| {
+            let iterate = grad.is_some();
             let f = cost.value(e, grad);
             if feasible(e) {
                 feasible_iterates.borrow_mut().push((f, x.to_vec()));
+                if iterate {
+                    *last_iterate.borrow_mut() = None;
+                }
+            } else if iterate {
+                *last_iterate.borrow_mut() = Some((f, x.to_vec()));
             }
             f
         })
@@ -288,14 +307,22 @@ pub(crate) fn refine(
     }
     let mut iterates = feasible_iterates.into_inner();
     iterates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let lowest_kept = iterates.first().map_or(f64::INFINITY, |(f, _)| *f);
     let best = iterates
         .into_iter()
         .map(|(_, x)| x)
         .take(CLEARANCE_TRIES)
         .find(|x| problem.clearance.is_none() || ev.clearance_at(x) >= options.margin);
     let mut out: Vec<Vec<f64>> = best.into_iter().collect();
-    if x.iter().all(|v| v.is_finite()) && out.first() != Some(&x) {
+    if x.iter().all(|v| v.is_finite()) && out.first() != Some(&x) && x != seed {
         out.push(x);
+    }
+    if let Some((f, last)) = last_iterate.into_inner()
+        && f < lowest_kept
+        && last.iter().all(|v| v.is_finite())
+        && !out.contains(&last)
+    {
+        out.push(last);
     }
     out
 }
@@ -343,6 +370,8 @@ mod tests {
         // A strong pull towards the forbidden target, so that the constraint must bind.
         let options = MeetpointOptions {
             max_evaluations: 300,
+            // Two seeds, so that each test checks two refinements.
+            seeds_per_candidate: 2,
             weights: crate::options::Weights {
                 guess: 10.0,
                 limits: 0.1,
