@@ -22,7 +22,7 @@ pub struct Weights {
     /// joint's range, per arm (default: 0.1).
     pub limits: f64,
     /// Loss of manipulability: `−ln(w)` of each arm's Yoshikawa measure (default: 0.5). With
-    /// these defaults the refined poses' smaller manipulability is 1.6–2.6 times the sampling
+    /// these defaults the refined poses' smaller manipulability is 1.5–2.3 times the sampling
     /// baseline's on random table-top pairs (`RESULTS.md`).
     pub manipulability: f64,
 }
