@@ -2,6 +2,7 @@
 
 use std::f64::consts::PI;
 use std::fmt;
+use std::sync::Arc;
 
 use kinematics::{Kinematics, KinematicsError, ReachabilityMap};
 use nalgebra::{Isometry3, Matrix3, Matrix6xX, Point3, Vector3};
@@ -62,9 +63,10 @@ type Start = (f64, Vec<f64>, Point3<f64>);
 /// never a feasibility check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ApproachPrior {
-    bins: Vec<f64>,
+    // Shared, so that cloning an `Arm` (and a `HandoverProblem`) stays cheap.
+    bins: Arc<[f64]>,
     /// Per bin and side: the best-conditioned sample.
-    starts: Vec<Option<Start>>,
+    starts: Arc<[Option<Start>]>,
     /// The first joint's axis, to turn a start about it towards the target.
     first_axis: Option<Axis>,
 }
@@ -132,7 +134,7 @@ impl ApproachPrior {
             bins.iter_mut().for_each(|b| *b /= max);
         }
         ApproachPrior {
-            bins,
+            bins: bins.into(),
             starts,
             first_axis,
         }
