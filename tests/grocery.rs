@@ -224,3 +224,100 @@ fn a_top_grasp_no_taker_meets_is_put_down_at_a_free_place_and_taken_another_way(
         "the goal place: {place}"
     );
 }
+
+/// `relay gen grocery --objects 21 --change both --seed 1`: the item is moved where only
+/// lrmate_larm takes it (by a top grasp), and the MOVO's base moves. The way from
+/// lrmate_larm to the MOVO passes through a tall can on the middle table: no relay runs with
+/// it there (the run failed so before the un-clutter repair, RESULTS.md). The un-clutter
+/// repair moves it to a free place first. Checked from the plan file and the scenario alone:
+/// the cleared object is taken where it stood and released at the place the report names (KDL
+/// FK of the test's own, from its arm's base at that time), a place where no other item
+/// stands and that no event moves an item to, and it is moved before the target is first
+/// taken by the repaired step's arms.
+#[test]
+fn a_can_in_the_way_of_the_relay_is_moved_to_a_free_place_first() {
+    let dir = temp_file("grocery-marker", "").with_file_name("grocery-unclutter");
+    let scenario = generate("21", "both", "1", &dir);
+    let (o, r, plan) = run_validated(&scenario, "grocery-unclutter");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["outcome"], "goal_reached", "{r:#}");
+    assert_eq!(r["final"]["valid"], true, "{r:#}");
+    // The branch was taken (the counted branch): one repaired step moved one object.
+    let steps = r["steps"].as_array().unwrap();
+    let cleared: Vec<&Value> = steps
+        .iter()
+        .filter(|s| s["cleared"].as_array().is_some_and(|c| !c.is_empty()))
+        .collect();
+    assert_eq!(cleared.len(), 1, "{r:#}");
+    assert_eq!(cleared[0]["outcome"], "repaired", "{r:#}");
+    let moved = &cleared[0]["cleared"][0];
+    let id = moved["object"].as_str().unwrap();
+
+    // The independent oracle: the plan file and the scenario.
+    let s = Scenario::load(std::path::Path::new(&scenario)).unwrap();
+    let spec = s.pddl.as_ref().unwrap();
+    let near = |p: &nalgebra::Isometry3<f64>, x: &nalgebra::Vector3<f64>| {
+        (p.translation.vector.xy() - x.xy()).norm() < spec.tolerance
+    };
+    let place = |name: &str| &spec.places.iter().find(|(n, _)| n == name).unwrap().1;
+    let start = s
+        .objects
+        .iter()
+        .find(|o| o.solid.id == id)
+        .unwrap()
+        .solid
+        .pose
+        .translation
+        .vector;
+    assert!(
+        near(place(moved["from"].as_str().unwrap()), &start),
+        "{moved}"
+    );
+    let events = plan["grasp_events"].as_array().unwrap();
+    let mine: Vec<&Value> = events.iter().filter(|e| e["object"] == id).collect();
+    assert_eq!(mine.len(), 2, "one pick and one release of {id}: {plan:#}");
+    assert_eq!(mine[0]["action"], "attach");
+    assert_eq!(mine[1]["action"], "detach");
+    let arms: Vec<&str> = moved["arms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    assert_eq!(arms, [mine[0]["arm"].as_str().unwrap()], "{moved}");
+    let to = moved["to"].as_str().unwrap();
+    let at = released_by(&s, &plan, mine[1]);
+    assert!(near(place(to), &at), "{id} released at {at:?}, not at {to}");
+    let height = at.z - place(to).translation.z;
+    assert!(
+        height > 0.0 && height < 0.2,
+        "standing on the table: {height}"
+    );
+    // Free: no other item stands there at the start, no event moves one there.
+    for o in s.objects.iter().filter(|o| o.solid.id != id) {
+        assert!(
+            !near(place(to), &o.solid.pose.translation.vector),
+            "{} is at {to}",
+            o.solid.id
+        );
+    }
+    for m in plan["object_moves"].as_array().unwrap() {
+        assert!(
+            !near(place(to), &pose(&m["pose"]).translation.vector),
+            "{m}"
+        );
+    }
+    // Moved out of the relay's way before the relay needs the way: its release comes before
+    // the target's first handover (its second attach; the first holder's pick may run at the
+    // same time, elsewhere).
+    let attaches: Vec<f64> = events
+        .iter()
+        .filter(|e| e["object"] != id && e["action"] == "attach")
+        .map(|e| e["t"].as_f64().unwrap())
+        .collect();
+    assert!(attaches.len() >= 2, "{plan:#}");
+    assert!(
+        mine[1]["t"].as_f64().unwrap() <= attaches[1] + 1e-9,
+        "{plan:#}"
+    );
+}

@@ -263,22 +263,36 @@ fn an_item_moved_beyond_every_reach_fails_with_the_reason() {
     assert!(stderr(&o).contains("run failed"), "{}", stderr(&o));
 }
 
-/// tests/data/run_route.toml with `[plan] route = RULE`, written where relative paths still
-/// resolve.
-fn route_cell(rule: &str) -> std::path::PathBuf {
+/// tests/data/`toml` (whose problem is tests/data/`pddl`) with `edit` applied, written as
+/// `out` where relative paths still resolve.
+fn data_cell(
+    toml: &str,
+    pddl: &str,
+    out: &str,
+    edit: impl FnOnce(String) -> String,
+) -> std::path::PathBuf {
     let dir = repo("tests/data");
-    let text = std::fs::read_to_string(dir.join("run_route.toml"))
+    let text = std::fs::read_to_string(dir.join(toml))
         .unwrap()
         .replace("\"../../", &format!("\"{}/../../", dir.display()))
         .replace(
-            "\"run_route.pddl\"",
-            &format!("\"{}/run_route.pddl\"", dir.display()),
+            &format!("\"{pddl}\""),
+            &format!("\"{}/{pddl}\"", dir.display()),
         );
-    let marker = "route = \"fewest_handovers\"";
-    assert!(text.contains(marker));
-    temp_file(
+    temp_file(out, &edit(text))
+}
+
+/// tests/data/run_route.toml with `[plan] route = RULE`.
+fn route_cell(rule: &str) -> std::path::PathBuf {
+    data_cell(
+        "run_route.toml",
+        "run_route.pddl",
         &format!("run_route_{rule}.toml"),
-        &text.replace(marker, &format!("route = \"{rule}\"")),
+        |text| {
+            let marker = "route = \"fewest_handovers\"";
+            assert!(text.contains(marker));
+            text.replace(marker, &format!("route = \"{rule}\""))
+        },
     )
 }
 
@@ -324,6 +338,76 @@ fn a_repair_takes_the_chain_the_route_rule_prefers() {
             .collect();
         assert_eq!(holders, want, "{rule}");
     }
+}
+
+#[test]
+fn a_resting_object_in_the_way_of_a_pick_is_moved_out_of_the_way_first() {
+    // tests/data/run_clutter.toml: box b stands where left's hand must go to take item o (o's
+    // only grasp comes from -y, b is 7 cm to its -y side), and only left reaches o.
+    let cell = data_cell(
+        "run_clutter.toml",
+        "run_clutter.pddl",
+        "run_clutter.toml",
+        |t| t,
+    );
+    let (o, r, p) = run(cell.to_str().unwrap(), "run_clutter");
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["final"]["goal"], true, "{r:#}");
+    let steps = r["steps"].as_array().unwrap();
+    assert_eq!(steps[0]["action"], "(pick left o p_a)");
+    assert_eq!(steps[0]["outcome"], "repaired", "{r:#}");
+    assert_eq!(
+        steps[0]["cleared"],
+        serde_json::json!([{"object": "b", "from": "p_k", "to": "p_y", "arms": ["left"]}]),
+        "{r:#}"
+    );
+    assert_eq!(r["totals"]["replans"], 0, "{r:#}");
+    // Where the executed schedule leaves both (the test's own FK): b on p_y, which is farther
+    // from it than p_x (left's first link sweeps p_x on its way from its start to o: the
+    // arm's joint space is an interval and p_x lies 0.27 m from its base, inside the link's
+    // 0.3 m, at an angle between the start's and o's), and o on its goal p_b. Objects stand
+    // with their centres in the arms' plane (places 2 cm below, half-height 2 cm).
+    let s = Scenario::load(&cell).unwrap();
+    let base = s.robot("left").unwrap().base.translation.vector;
+    let angle = |x: f64, y: f64| (y - base.y).atan2(x - base.x);
+    let (start, target, px) = (
+        std::f64::consts::FRAC_PI_2 - 1.2,
+        angle(0.6, -0.23),
+        angle(0.9, -0.5),
+    );
+    assert!(start < px && px < target, "{start} {px} {target}");
+    assert!((Vector3::new(0.9, -0.5, 0.0) - base).norm() < 0.3);
+    let b = released_at(&s, &p, "b");
+    assert!((b - Vector3::new(0.96, -0.75, 0.0)).norm() < 5e-3, "{b:?}");
+    let at = released_at(&s, &p, "o");
+    assert!((at - Vector3::new(0.78, 0.3, 0.0)).norm() < 5e-3, "{at:?}");
+    // b was moved before o was taken: the schedule's first attach is left's, of b.
+    let first = &p["grasp_events"][0];
+    assert_eq!(
+        (first["arm"].as_str(), first["object"].as_str()),
+        (Some("left"), Some("b"))
+    );
+
+    // With p_y moved into that sweep too, no free place is out of the way: the run stops
+    // with the reason (exit 1), not a crash or a loop.
+    let blocked = data_cell(
+        "run_clutter.toml",
+        "run_clutter.pddl",
+        "run_clutter_blocked.toml",
+        |t| {
+            let y = "p_y = { xyz = [0.96, -0.75, -0.02] }";
+            assert!(t.contains(y));
+            t.replace(y, "p_y = { xyz = [0.84, -0.42, -0.02] }")
+        },
+    );
+    let (o, r, _) = run(blocked.to_str().unwrap(), "run_clutter_blocked");
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(r["final"]["goal"], false);
+    let why = r["steps"][0]["why"].as_str().unwrap();
+    assert!(
+        why.contains("moving b out of the way: no free place out of the relay's way"),
+        "{why}"
+    );
 }
 
 #[test]

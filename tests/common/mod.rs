@@ -92,9 +92,41 @@ pub fn q_at(plan: &serde_json::Value, arm: &str, t: f64, start: &[f64]) -> Vec<f
     q
 }
 
+/// The arm's base pose at `t`: the scenario's, or the last of the plan's `base_moves` for it
+/// at or before `t`.
+pub fn base_at(
+    s: &relay::scenario::Scenario,
+    plan: &serde_json::Value,
+    arm: &str,
+    t: f64,
+) -> Isometry3<f64> {
+    let mut base = s.robot(arm).unwrap().base;
+    let mut moves: Vec<&serde_json::Value> = plan["base_moves"]
+        .as_array()
+        .map(|m| m.iter().collect())
+        .unwrap_or_default();
+    moves.sort_by(|a, b| {
+        a["t"]
+            .as_f64()
+            .unwrap()
+            .total_cmp(&b["t"].as_f64().unwrap())
+    });
+    for m in moves {
+        if m["t"].as_f64().unwrap() > t + 1e-12 {
+            break;
+        }
+        for b in m["bases"].as_array().unwrap() {
+            if b["id"] == arm {
+                base = pose(&b["pose"]);
+            }
+        }
+    }
+    base
+}
+
 /// Where the grasp event `ev` (a detach) leaves its object: the arm's tool pose at the event
-/// (KDL forward kinematics of the test's own, from the scenario's base of the arm: call it only
-/// for an arm whose base the plan never moves) times the inverse of its grasp.
+/// (KDL forward kinematics of the test's own, from the arm's base at that time, see
+/// [`base_at`]) times the inverse of its grasp.
 pub fn released_by(
     s: &relay::scenario::Scenario,
     plan: &serde_json::Value,
@@ -110,7 +142,8 @@ pub fn released_by(
         r.start.as_ref().unwrap(),
     );
     let chain = kinematics::Chain::from_urdf_file(&r.urdf, &r.base_link, &r.tip_link).unwrap();
-    let tool = r.base * chain.forward(&q).unwrap() * r.tool;
+    let base = base_at(s, plan, arm, ev["t"].as_f64().unwrap());
+    let tool = base * chain.forward(&q).unwrap() * r.tool;
     (tool * pose(&ev["tool_in_object"]).inverse())
         .translation
         .vector
