@@ -411,6 +411,55 @@ fn a_resting_object_in_the_way_of_a_pick_is_moved_out_of_the_way_first() {
 }
 
 #[test]
+fn a_failed_handover_disproves_its_takers_reach_of_the_position_it_names() {
+    // A post stands in right's first-link sweep between its start and the middle of the cell,
+    // where the two arms meet: right's joint space is an interval, so no motion takes it
+    // there, while its IK there (the `reachable` test) is collision-free. The plan's handover
+    // over p_m fails; the repair learns that right does not reach p_m (the taker's reach of the
+    // position the action names) and re-plans without it, and with p_m right's only shared
+    // place, no plan is left: exit 1 with the reason, not the same handover chosen again.
+    let post = Vector3::new(0.665, 0.486, 0.0);
+    let cell = cell_with(
+        "run_post.toml",
+        &format!(
+            "[[obstacles]]\nid = \"post\"\nshape = \"box\"\nsize = [0.05, 0.05, 0.1]\nxyz = [{}, {}, {}]",
+            post.x, post.y, post.z
+        ),
+    );
+    // The test's own geometry: the post lies within right's first link (0.3 m) at an angle
+    // between its start's and p_m's.
+    let s = Scenario::load(&cell).unwrap();
+    let base = s.robot("right").unwrap().base.translation.vector;
+    let angle = |p: Vector3<f64>| (p.y - base.y).atan2(p.x - base.x);
+    let start = -std::f64::consts::FRAC_PI_2 - 1.2;
+    let (at_post, at_m) = (angle(post), angle(Vector3::new(0.73, 0.0, 0.0)));
+    assert!(
+        start < at_post && at_post < at_m,
+        "{start} {at_post} {at_m}"
+    );
+    assert!((post - base).norm() < 0.3 - 0.05);
+    let (o, r, _) = run(cell.to_str().unwrap(), "run_post");
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    let steps = r["steps"].as_array().unwrap();
+    assert_eq!(steps[1]["action"], "(handover left right o p_m)", "{r:#}");
+    let why = steps[1]["why"].as_str().unwrap();
+    assert!(why.contains("right transit to the meet point"), "{why}");
+    assert!(
+        why.contains("re-planned without (is_pos_reachable p_m right)"),
+        "{why}"
+    );
+    assert!(!why.contains("re-planning chose it again"), "{why}");
+    assert_eq!(r["final"]["goal"], false);
+    assert!(
+        r["reason"]
+            .as_str()
+            .unwrap()
+            .contains("no plan from the current world"),
+        "{r:#}"
+    );
+}
+
+#[test]
 fn obstacles_added_by_events_count_in_the_repairs_route_cost() {
     // The cell above under obstacle_count, with three more lamps added by events at the step
     // the item moves, one above each of r2, r3 and r4 (0.2 m over its base: within its reach
