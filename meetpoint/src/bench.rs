@@ -380,8 +380,10 @@ pub fn dense_truth(
     Some(false)
 }
 
-/// One random pair's bases: the giver's and the taker's.
-fn random_bases(rng: &mut ChaCha8Rng, hard: bool) -> (Isometry3<f64>, Isometry3<f64>) {
+/// One random pair's bases, the giver's and the taker's, as the benchmark draws them: 0.3–1.6 m
+/// apart (1.2–1.7 m for the `hard` set) in a random direction on one table, random yaws,
+/// heights 0–0.2 m.
+pub fn random_bases(rng: &mut ChaCha8Rng, hard: bool) -> (Isometry3<f64>, Isometry3<f64>) {
     let d = if hard {
         rng.random_range(1.2..1.7)
     } else {

@@ -353,22 +353,8 @@ fn frame(dir: &Vector3<f64>, roll: f64) -> UnitQuaternion<f64> {
 /// Approach directions of the giver: along the line between the reach centres first, then
 /// points of a spherical Fibonacci lattice nearest to it.
 fn directions(problem: &HandoverProblem<'_>, count: usize) -> Vec<Vector3<f64>> {
-    let axis = problem.taker.reach.centre - problem.giver.reach.centre;
-    let u = if axis.norm() > 1e-9 {
-        axis.normalize()
-    } else {
-        Vector3::x()
-    };
-    let n = (count * 4).max(16);
-    let golden = PI * (3.0 - 5.0f64.sqrt());
-    let mut lattice: Vec<Vector3<f64>> = (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).max(0.0).sqrt();
-            let phi = golden * i as f64;
-            Vector3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-        .collect();
+    let u = between_reaches(problem);
+    let mut lattice = fibonacci_sphere((count * 4).max(16));
     lattice.sort_by(|a, b| b.dot(&u).total_cmp(&a.dot(&u)));
     let mut out = vec![u];
     out.extend(lattice.into_iter().take(count.saturating_sub(1)));
@@ -457,23 +443,34 @@ fn prior_order(
 /// The line between the reach centres (giver to taker) and `count` directions of a spherical
 /// Fibonacci lattice over the whole sphere, sorted by their angle to that line.
 fn sphere_directions(problem: &HandoverProblem<'_>, count: usize) -> Vec<Vector3<f64>> {
+    let u = between_reaches(problem);
+    let mut out = vec![u];
+    out.extend(fibonacci_sphere(count));
+    out[1..].sort_by(|a, b| b.dot(&u).total_cmp(&a.dot(&u)));
+    out
+}
+
+/// The unit direction from the giver's reach centre to the taker's (x when they coincide).
+fn between_reaches(problem: &HandoverProblem<'_>) -> Vector3<f64> {
     let axis = problem.taker.reach.centre - problem.giver.reach.centre;
-    let u = if axis.norm() > 1e-9 {
+    if axis.norm() > 1e-9 {
         axis.normalize()
     } else {
         Vector3::x()
-    };
+    }
+}
+
+/// `n` directions of a spherical Fibonacci lattice, evenly spread over the whole sphere.
+fn fibonacci_sphere(n: usize) -> Vec<Vector3<f64>> {
     let golden = PI * (3.0 - 5.0f64.sqrt());
-    let mut out: Vec<Vector3<f64>> = std::iter::once(u)
-        .chain((0..count).map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / count as f64;
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
             let r = (1.0 - z * z).max(0.0).sqrt();
-            let (s, c) = (golden * i as f64).sin_cos();
-            Vector3::new(r * c, r * s, z)
-        }))
-        .collect();
-    out[1..].sort_by(|a, b| b.dot(&u).total_cmp(&a.dot(&u)));
-    out
+            let phi = golden * i as f64;
+            Vector3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect()
 }
 
 /// The IK start for `arm`'s tool at world pose `tool`: its [`ApproachPrior`]'s start when it

@@ -57,21 +57,6 @@ impl Kinematics for Counting<'_> {
     }
 }
 
-/// The benchmark's kind of pair: bases 0.3–1.6 m apart on one table, random yaws and heights.
-fn random_bases(rng: &mut ChaCha8Rng) -> (Isometry3<f64>, Isometry3<f64>) {
-    let d = rng.random_range(0.3..1.6);
-    let dir = rng.random_range(-PI..PI);
-    let b1 = Isometry3::new(
-        Vector3::new(0.0, 0.0, rng.random_range(0.0..0.2)),
-        Vector3::z() * rng.random_range(-PI..PI),
-    );
-    let b2 = Isometry3::new(
-        Vector3::new(d * dir.cos(), d * dir.sin(), rng.random_range(0.0..0.2)),
-        Vector3::z() * rng.random_range(-PI..PI),
-    );
-    (b1, b2)
-}
-
 const SUPPORT: Support = Support {
     height: 0.0,
     clearance: 0.05,
@@ -110,7 +95,7 @@ fn the_approach_prior_needs_fewer_ik_calls_than_the_line_first_order() {
     let (mut with_prior, mut without) = (0usize, 0usize);
     let mut found = [0usize; 2];
     for i in 0..16 {
-        let (b1, b2) = random_bases(&mut rng);
+        let (b1, b2) = meetpoint::bench::random_bases(&mut rng, false);
         let g = Arm::new(&counting, b1, Isometry3::identity()).unwrap();
         let t = Arm::new(&counting, b2, Isometry3::identity()).unwrap();
         assert!(g.approach_prior.is_some() && t.approach_prior.is_some());
@@ -201,7 +186,7 @@ fn the_short_refinement_raises_the_manipulability_over_the_seeds() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let (mut refined, mut seeds) = (Vec::new(), Vec::new());
     for i in 0..16 {
-        let (b1, b2) = random_bases(&mut rng);
+        let (b1, b2) = meetpoint::bench::random_bases(&mut rng, false);
         let g = Arm::new(&chain, b1, Isometry3::identity()).unwrap();
         let t = Arm::new(&chain, b2, Isometry3::identity()).unwrap();
         let problem = HandoverProblem::new(g, t, relation).with_support(SUPPORT);

@@ -816,6 +816,15 @@ impl<'a> Sim<'a> {
         }
     }
 
+    /// The arms holding an object other than `object`.
+    fn busy_arms(&self, object: usize) -> BTreeSet<usize> {
+        self.held
+            .iter()
+            .filter(|(o, _)| **o != object)
+            .map(|(_, (a, _))| *a)
+            .collect()
+    }
+
     /// Chains of free arms from the object (where it rests, or its holder) to `end` (an
     /// arm, or the arms reaching a point), in the order of the scenario's `[plan] route`
     /// rule as `relay plan` ranks its routes (the SSG's cost of the chain, then fewest arms):
@@ -824,12 +833,7 @@ impl<'a> Sim<'a> {
         let world = &self.cx.world;
         let id = &self.scenario.objects[object].solid.id;
         let n = self.graph.arms.len();
-        let busy: BTreeSet<usize> = self
-            .held
-            .iter()
-            .filter(|(o, _)| **o != object)
-            .map(|(_, (a, _))| *a)
-            .collect();
+        let busy = self.busy_arms(object);
         let starts: Vec<usize> = match self.held.get(&object) {
             Some((a, _)) => vec![*a],
             None => {
@@ -1063,12 +1067,7 @@ impl<'a> Sim<'a> {
         let id = self.scenario.objects[object].solid.id.clone();
         let here = self.state.object_pose(&world, &id)?.translation.vector;
         let occupied = self.occupied_places()?;
-        let busy: BTreeSet<usize> = self
-            .held
-            .iter()
-            .filter(|(o, _)| **o != object)
-            .map(|(_, (a, _))| *a)
-            .collect();
+        let busy = self.busy_arms(object);
         let free: Vec<usize> = (0..self.graph.arms.len())
             .filter(|r| !busy.contains(r))
             .collect();
